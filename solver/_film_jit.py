@@ -1,0 +1,269 @@
+"""Numba kernels of the average Reynolds equation (MODEL.md §4). Private: use ``solver.reynolds``.
+
+Pure-NumPy twins: ``solver.flow_factors`` (the scalar factors) and
+``solver.reynolds.assemble_numpy`` (the assembly); ``tests/test_kernels.py`` compares them.
+
+Discrete equation at an interior node (i, j), finite volumes on faces, x = R_B θ::
+
+    R = [g_e (p − p_E) + g_w (p − p_W)] / Δx² + [g_n (p − p_N) + g_s (p − p_S)] / Δy²
+        + (ω R_B / 2) (c_E − c_W) / (2 Δx) + φ_c ∂h/∂t
+
+with g = φ_p h³ / (12 η) on faces (h the mean of the two nodes) and the Couette content
+c(h) = h̄_T(h) + σ φ_s(H). ``R`` is the net outflow of the node's cell (per area): R = 0 where
+the film is full (p > 0), R ≥ 0 where it has ruptured (p = 0), the Swift–Stieber
+complementarity of Eq. 4.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# Gauss–Legendre nodes on [0, 1] for the mean-gap integral of the contact factor (φ_c is the
+# exponential of a cubic: 12 points integrate it to ~1e-15).
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
+GL_X = 0.5 * (_GL_X + 1.0)
+GL_W = 0.5 * _GL_W
+CONTACT_FACTOR_H_MAX = 3.0
+
+
+@njit(cache=True)
+def contact_factor(H):
+    """Wu & Zheng φ_c(H) and dφ_c/dH, H clamped into [0, 3]."""
+    if H >= CONTACT_FACTOR_H_MAX:
+        return 1.0, 0.0
+    Hc = H if H > 0.0 else 0.0
+    v = math.exp(-0.6912 + 0.782 * Hc - 0.304 * Hc * Hc + 0.0401 * Hc * Hc * Hc)
+    if H <= 0.0:
+        return v, 0.0
+    return v, v * (0.782 - 0.608 * Hc + 0.1203 * Hc * Hc)
+
+
+@njit(cache=True)
+def mean_gap(H):
+    """T(H) = ∫_0^H φ_c (the mean gap h̄_T/σ up to a constant); dT/dH = φ_c."""
+    if H <= 0.0:
+        v0, _ = contact_factor(0.0)
+        return v0 * H
+    Hq = H if H < CONTACT_FACTOR_H_MAX else CONTACT_FACTOR_H_MAX
+    s = 0.0
+    for k in range(GL_X.size):
+        v, _ = contact_factor(Hq * GL_X[k])
+        s += GL_W[k] * v
+    s *= Hq
+    if H > CONTACT_FACTOR_H_MAX:
+        s += H - CONTACT_FACTOR_H_MAX
+    return s
+
+
+@njit(cache=True)
+def shear_factor(H):
+    """Patir & Cheng (1979) Φ_s(H) and dΦ_s/dH for isotropic roughness (γ = 1)."""
+    if H <= 5.0:
+        v = 1.899 * H**0.98 * math.exp(-0.92 * H + 0.05 * H * H)
+        return v, v * (0.98 / H - 0.92 + 0.1 * H)
+    v = 1.126 * math.exp(-0.25 * H)
+    return v, -0.25 * v
+
+
+@njit(cache=True)
+def face_conductance(h, h_floor, sigma, inv12eta, rough):
+    """g = φ_p(H) h³/(12 η) and dg/dh at a face; h below ``h_floor`` is held at the floor."""
+    if h > h_floor:
+        hf = h
+        act = 1.0
+    else:
+        hf = h_floor
+        act = 0.0
+    if rough:
+        e = math.exp(-0.56 * hf / sigma)
+        phi = 1.0 - 0.9 * e
+        dphi = 0.504 * e / sigma
+    else:
+        phi = 1.0
+        dphi = 0.0
+    h3 = hf * hf * hf
+    return phi * h3 * inv12eta, act * (dphi * h3 + 3.0 * phi * hf * hf) * inv12eta
+
+
+@njit(cache=True)
+def node_content(h, h_floor, sigma, rough):
+    """Couette content c(h), dc/dh, φ_c and dφ_c/dh at a node.
+
+    With the roughness on the stationary bush and a smooth moving journal, Patir & Cheng's
+    combined shear factor is φ_s = V_r1 Φ_s(H) − V_r2 Φ_s(H) = −Φ_s(H) (surface 1 = journal,
+    moving, smooth; surface 2 = bush, rough): the valleys of the stationary surface hold fluid
+    back, so the shear flow reduces the Couette transport, c = h̄_T − σ Φ_s(H).
+    Φ_s is held at its value at the gap floor below it (validity range of the fit).
+    """
+    if not rough:
+        return h, 1.0, 1.0, 0.0
+    H = h / sigma
+    phic, dphic = contact_factor(H)
+    T = mean_gap(H)
+    Hf = h_floor / sigma
+    if H > Hf:
+        ps, dps = shear_factor(H)
+    else:
+        ps, _ = shear_factor(Hf)
+        dps = 0.0
+    return sigma * (T - ps), phic - dps, phic, dphic / sigma
+
+
+@njit(cache=True)
+def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12eta,
+             sigma, h_floor, rough, mirror):
+    """Residual, Jacobian and sensitivities of the discrete Reynolds equation.
+
+    Parameters
+    ----------
+    p, h : ndarray (n_theta, rows)
+        Pressure [Pa] (0 on end rows) and film thickness [m] on the stored rows.
+    dhdp : ndarray (n_theta, rows)
+        ∂h/∂p at each node from the local bush deformation [m/Pa].
+    dhdex, dhdek : ndarray (n_theta, rows)
+        ∂h/∂e_ξ, ∂h/∂e_κ at fixed p [-].
+    cosv, sinv : ndarray (n_theta,)
+        Bore normal.
+    vx, vk : float
+        Journal velocity (squeeze) [m/s].
+    dx, dy : float
+        Grid steps [m].
+    u_half : float
+        ω R_B / 2 [m/s].
+    inv12eta : float
+        1/(12 η) [1/(Pa·s)].
+    sigma, h_floor : float
+        Roughness and the Poiseuille gap floor [m].
+    rough, mirror : bool
+        Average-Reynolds factors on; last stored row is the mid-plane.
+
+    Returns
+    -------
+    R : ndarray (n_theta, nu)
+        Net outflow of the cell per area [m/s]; nu unknown rows.
+    diag : ndarray (n_theta, nu)
+        Diagonal of the conductance operator (the scale of p in the complementarity) [m/(Pa·s)].
+    J : ndarray (n_theta, nu, 5)
+        ∂R/∂p for (self, E, W, N, S).
+    Ge, Gv : ndarray (n_theta, nu, 2)
+        ∂R/∂(e_ξ, e_κ) at fixed p, ∂R/∂(v_ξ, v_κ).
+    src : ndarray (n_theta, nu)
+        Magnitude of the source terms (Couette + squeeze), for the relative residual.
+    """
+    nt, rows = h.shape
+    nu = rows - 1 if mirror else rows - 2
+    c = np.empty((nt, rows))
+    dc = np.empty((nt, rows))
+    phic = np.empty((nt, rows))
+    dphic = np.empty((nt, rows))
+    for i in range(nt):
+        for j in range(rows):
+            c[i, j], dc[i, j], phic[i, j], dphic[i, j] = node_content(h[i, j], h_floor, sigma, rough)
+    gt = np.empty((nt, rows))  # face (i, i+1)
+    dgt = np.empty((nt, rows))
+    for i in range(nt):
+        ie = (i + 1) % nt
+        for j in range(rows):
+            gt[i, j], dgt[i, j] = face_conductance(0.5 * (h[i, j] + h[ie, j]), h_floor, sigma,
+                                                   inv12eta, rough)
+    gy = np.empty((nt, rows - 1))  # face (j, j+1)
+    dgy = np.empty((nt, rows - 1))
+    for i in range(nt):
+        for j in range(rows - 1):
+            gy[i, j], dgy[i, j] = face_conductance(0.5 * (h[i, j] + h[i, j + 1]), h_floor, sigma,
+                                                   inv12eta, rough)
+    R = np.zeros((nt, nu))
+    diag = np.zeros((nt, nu))
+    J = np.zeros((nt, nu, 5))
+    Ge = np.zeros((nt, nu, 2))
+    Gv = np.zeros((nt, nu, 2))
+    src = np.zeros((nt, nu))
+    ax = 1.0 / (dx * dx)
+    ay = 1.0 / (dy * dy)
+    cx = u_half / (2.0 * dx)
+    for i in range(nt):
+        ie = (i + 1) % nt
+        iw = (i - 1) % nt
+        for jj in range(nu):
+            j = jj + 1
+            pij = p[i, j]
+            r = 0.0
+            d0 = 0.0
+            dE = 0.0
+            dW = 0.0
+            dN = 0.0
+            dS = 0.0
+            gex = 0.0
+            gek = 0.0
+            sc = 0.0
+            # faces: (conductance, derivative, neighbour, scale, slot)
+            # east
+            g = gt[i, j]
+            dg = dgt[i, j]
+            dp = pij - p[ie, j]
+            r += g * dp * ax
+            sc += g * ax
+            d0 += g * ax + 0.5 * dg * dhdp[i, j] * dp * ax
+            dE += -g * ax + 0.5 * dg * dhdp[ie, j] * dp * ax
+            gex += 0.5 * dg * (dhdex[i, j] + dhdex[ie, j]) * dp * ax
+            gek += 0.5 * dg * (dhdek[i, j] + dhdek[ie, j]) * dp * ax
+            # west
+            g = gt[iw, j]
+            dg = dgt[iw, j]
+            dp = pij - p[iw, j]
+            r += g * dp * ax
+            sc += g * ax
+            d0 += g * ax + 0.5 * dg * dhdp[i, j] * dp * ax
+            dW += -g * ax + 0.5 * dg * dhdp[iw, j] * dp * ax
+            gex += 0.5 * dg * (dhdex[i, j] + dhdex[iw, j]) * dp * ax
+            gek += 0.5 * dg * (dhdek[i, j] + dhdek[iw, j]) * dp * ax
+            # south (j-1); on the mid-plane row the mirrored north face equals it
+            fs = 2.0 if (mirror and jj == nu - 1) else 1.0
+            g = gy[i, j - 1]
+            dg = dgy[i, j - 1]
+            dp = pij - p[i, j - 1]
+            r += fs * g * dp * ay
+            sc += fs * g * ay
+            d0 += fs * (g * ay + 0.5 * dg * dhdp[i, j] * dp * ay)
+            dS += fs * (-g * ay + 0.5 * dg * dhdp[i, j - 1] * dp * ay)
+            gex += fs * 0.5 * dg * (dhdex[i, j] + dhdex[i, j - 1]) * dp * ay
+            gek += fs * 0.5 * dg * (dhdek[i, j] + dhdek[i, j - 1]) * dp * ay
+            if fs == 1.0:
+                g = gy[i, j]
+                dg = dgy[i, j]
+                dp = pij - p[i, j + 1]
+                r += g * dp * ay
+                sc += g * ay
+                d0 += g * ay + 0.5 * dg * dhdp[i, j] * dp * ay
+                dN += -g * ay + 0.5 * dg * dhdp[i, j + 1] * dp * ay
+                gex += 0.5 * dg * (dhdex[i, j] + dhdex[i, j + 1]) * dp * ay
+                gek += 0.5 * dg * (dhdek[i, j] + dhdek[i, j + 1]) * dp * ay
+            # Couette (central difference of the face fluxes)
+            cou = cx * (c[ie, j] - c[iw, j])
+            r += cou
+            dE += cx * dc[ie, j] * dhdp[ie, j]
+            dW -= cx * dc[iw, j] * dhdp[iw, j]
+            gex += cx * (dc[ie, j] * dhdex[ie, j] - dc[iw, j] * dhdex[iw, j])
+            gek += cx * (dc[ie, j] * dhdek[ie, j] - dc[iw, j] * dhdek[iw, j])
+            # squeeze: φ_c ∂h/∂t with ∂h/∂t = −(v_ξ cos θ + v_κ sin θ)
+            hd = -(vx * cosv[i] + vk * sinv[i])
+            r += phic[i, j] * hd
+            d0 += dphic[i, j] * dhdp[i, j] * hd
+            gex += dphic[i, j] * dhdex[i, j] * hd
+            gek += dphic[i, j] * dhdek[i, j] * hd
+            R[i, jj] = r
+            diag[i, jj] = sc
+            J[i, jj, 0] = d0
+            J[i, jj, 1] = dE
+            J[i, jj, 2] = dW
+            J[i, jj, 3] = dN
+            J[i, jj, 4] = dS
+            Ge[i, jj, 0] = gex
+            Ge[i, jj, 1] = gek
+            Gv[i, jj, 0] = -phic[i, j] * cosv[i]
+            Gv[i, jj, 1] = -phic[i, j] * sinv[i]
+            src[i, jj] = abs(cou) + abs(phic[i, j] * hd)
+    return R, diag, J, Ge, Gv, src

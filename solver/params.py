@@ -1,0 +1,397 @@
+"""Inputs of the bearing model: frozen dataclasses in SI units.
+
+Every assumption that MODEL.md marks **[A]** is a named field here, with its default and the
+reason in the field's comment. Nothing in the numerics uses a buried constant instead.
+
+The defaults are the paper's simulation bearing (MODEL.md Table 1); the product layer
+(``wlbfmu.config``) builds these objects from presets, TOML files and ``--set`` overrides.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from .errors import InputError, check_finite
+
+__all__ = [
+    "Geometry", "Grooves", "Surface", "Bush", "Journal", "Lubricant", "Grid", "FilmModel",
+    "ContactModel", "Regime", "Tolerances", "Dynamics", "Bearing", "OperatingPoint",
+]
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Bore geometry.
+
+    Parameters
+    ----------
+    radius : float
+        Bush inner radius R_B [m].
+    length : float
+        Bearing width L [m].
+    clearance : float
+        Radial clearance C [m].
+    """
+
+    radius: float = 45e-3
+    length: float = 90e-3
+    clearance: float = 0.1e-3
+
+    def __post_init__(self) -> None:
+        check_finite("geometry.radius", self.radius, 0.0, 10.0, lo_open=True, unit="m")
+        check_finite("geometry.length", self.length, 0.0, 10.0, lo_open=True, unit="m")
+        check_finite("geometry.clearance", self.clearance, 0.0, 0.1 * self.radius,
+                     lo_open=True, unit="m")
+
+
+@dataclass(frozen=True)
+class Grooves:
+    """Straight axial grooves with a semi-elliptical bottom (MODEL.md §3, Eq. 24–29).
+
+    Parameters
+    ----------
+    count : int
+        Number of equally spaced grooves (0 = plain bore).
+    depth : float
+        Groove depth h_gro at the groove centre line [m].
+    width : float
+        **[A]** Full angular width θ_gro of one groove [rad] (paper: "angular amplitude").
+    offset : float or None
+        **[A]** Angle of the first groove's centre line from the load line, in the sense of
+        rotation [rad]. ``None`` puts a land centre on the load line: offset = π / count.
+    """
+
+    count: int = 8
+    depth: float = 2.0e-3
+    width: float = math.radians(10.5)
+    offset: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.count, int) or isinstance(self.count, bool) or not 0 <= self.count <= 64:
+            raise InputError("grooves.count", self.count, "an integer in [0, 64]")
+        check_finite("grooves.depth", self.depth, 0.0, 0.1, unit="m")
+        limit = 2 * math.pi / self.count if self.count else math.pi
+        check_finite("grooves.width", self.width, 0.0, limit, lo_open=self.count > 0,
+                     unit="rad (less than the groove pitch)")
+        if self.count and self.width >= limit:
+            raise InputError("grooves.width", self.width, f"< groove pitch {limit:.4g} rad")
+        if self.offset is not None:
+            check_finite("grooves.offset", self.offset, -2 * math.pi, 2 * math.pi, unit="rad")
+
+    @property
+    def first_centre(self) -> float:
+        """Angle of the first groove centre from the load line [rad]."""
+        if self.offset is not None:
+            return self.offset
+        return math.pi / self.count if self.count else 0.0
+
+
+@dataclass(frozen=True)
+class Surface:
+    """Composite roughness and asperity population (Greenwood–Williamson, Gaussian summits).
+
+    Parameters
+    ----------
+    roughness : float
+        Composite RMS roughness σ [m]. 0 = smooth: no flow factors and no contact.
+    summit_std_ratio : float
+        **[A]** σ_s/σ, summit-height standard deviation over σ (paper: ≈ 1).
+    asperity_radius : float
+        **[A]** Asperity summit radius β [m]. Not in the paper; 20 µm gives σ/β = 0.05, inside
+        the 0.01–0.1 range usual for machined and polymer surfaces.
+    asperity_density : float
+        **[A]** Summit density D [1/m²]. 2e9 with σ = 1 µm and β = 20 µm gives σβD = 0.04, the
+        middle of the 0.03–0.05 range of MODEL.md §6 (Greenwood–Williamson 1966).
+    """
+
+    roughness: float = 1.0e-6
+    summit_std_ratio: float = 1.0
+    asperity_radius: float = 20e-6
+    asperity_density: float = 2.0e9
+
+    def __post_init__(self) -> None:
+        check_finite("surface.roughness", self.roughness, 0.0, 1e-3, unit="m")
+        check_finite("surface.summit_std_ratio", self.summit_std_ratio, 0.0, 10.0, lo_open=True)
+        check_finite("surface.asperity_radius", self.asperity_radius, 0.0, 1.0, lo_open=True, unit="m")
+        check_finite("surface.asperity_density", self.asperity_density, 0.0, 1e16, unit="1/m^2")
+
+    @property
+    def smooth(self) -> bool:
+        """True when σ = 0 (plain Reynolds equation, no contact)."""
+        return self.roughness == 0.0
+
+
+@dataclass(frozen=True)
+class Bush:
+    """Bush (bearing liner) material and deformation model.
+
+    Parameters
+    ----------
+    modulus : float
+        Elastic modulus E_B [Pa].
+    poisson : float
+        Poisson's ratio ν_B.
+    thickness : float
+        Liner thickness h_1 [m].
+    hardness : float
+        **[A]** Hardness H_B [Pa] of the softer (bush) material for Kogut–Etsion. 0.12 GPa:
+        Vickers hardness of polyamide-type polymers (about 12 HV) with E ≈ 2–3 GPa.
+    deformation : str
+        **[A]** ``"winkler"`` (local thin layer, MODEL.md §3, consistent with Eq. 38) or ``"rigid"``.
+    """
+
+    modulus: float = 2.32e9
+    poisson: float = 0.27
+    thickness: float = 3e-3
+    hardness: float = 0.12e9
+    deformation: str = "winkler"
+
+    def __post_init__(self) -> None:
+        check_finite("bush.modulus", self.modulus, 0.0, 1e13, lo_open=True, unit="Pa")
+        check_finite("bush.poisson", self.poisson, 0.0, 0.5, unit="")
+        if self.poisson >= 0.5:
+            raise InputError("bush.poisson", self.poisson, "a number in [0, 0.5)")
+        check_finite("bush.thickness", self.thickness, 0.0, 1.0, lo_open=True, unit="m")
+        check_finite("bush.hardness", self.hardness, 0.0, 1e12, lo_open=True, unit="Pa")
+        if self.deformation not in ("winkler", "rigid"):
+            raise InputError("bush.deformation", self.deformation, "'winkler' or 'rigid'")
+
+    @property
+    def compliance(self) -> float:
+        """Winkler compliance (1 − ν²) h_1 / E [m/Pa]; 0 for a rigid bush."""
+        if self.deformation == "rigid":
+            return 0.0
+        return (1.0 - self.poisson**2) * self.thickness / self.modulus
+
+
+@dataclass(frozen=True)
+class Journal:
+    """**[A]** Journal (shaft) material, not given in the paper: steel."""
+
+    modulus: float = 210e9
+    poisson: float = 0.3
+
+    def __post_init__(self) -> None:
+        check_finite("journal.modulus", self.modulus, 0.0, 1e13, lo_open=True, unit="Pa")
+        check_finite("journal.poisson", self.poisson, 0.0, 0.499, unit="")
+
+
+@dataclass(frozen=True)
+class Lubricant:
+    """Isoviscous lubricant (water at 20 °C by default).
+
+    Parameters
+    ----------
+    viscosity : float
+        Dynamic viscosity η [Pa·s].
+    density : float
+        Density ρ [kg/m³] (cancels in the Reynolds equation; kept for reporting).
+    """
+
+    viscosity: float = 1.0e-3
+    density: float = 1000.0
+
+    def __post_init__(self) -> None:
+        check_finite("lubricant.viscosity", self.viscosity, 0.0, 10.0, lo_open=True, unit="Pa*s")
+        check_finite("lubricant.density", self.density, 0.0, 1e5, lo_open=True, unit="kg/m^3")
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Finite-difference grid of the film (MODEL.md §4).
+
+    Parameters
+    ----------
+    n_theta : int
+        Circumferential nodes (periodic) [-]. Paper: 160.
+    n_axial : int
+        Axial nodes including both ends (where p = 0) [-]. Paper: 41. With an odd count the
+        solver uses the mid-plane symmetry of the aligned bearing and solves one half exactly.
+    theta_start : float
+        Angle of the first circumferential node from the load line [rad] (for invariance tests).
+    """
+
+    n_theta: int = 160
+    n_axial: int = 41
+    theta_start: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.n_theta, int) or isinstance(self.n_theta, bool) or not 16 <= self.n_theta <= 4096:
+            raise InputError("grid.n_theta", self.n_theta, "an integer in [16, 4096]")
+        if not isinstance(self.n_axial, int) or isinstance(self.n_axial, bool) or not 5 <= self.n_axial <= 1025:
+            raise InputError("grid.n_axial", self.n_axial, "an integer in [5, 1025]")
+        check_finite("grid.theta_start", self.theta_start, -2 * math.pi, 2 * math.pi, unit="rad")
+
+
+@dataclass(frozen=True)
+class FilmModel:
+    """Average-Reynolds options (MODEL.md §4).
+
+    Parameters
+    ----------
+    gap_floor : float
+        **[A]** Smallest gap, in units of σ, used in the Poiseuille term h³ (where the film is
+        thinner or the surfaces interfere the asperities carry the load and the film conducts
+        through the roughness valleys). 0.5: the lower end of Patir & Cheng's fits.
+    smooth_gap_floor : float
+        **[A]** The same floor for smooth surfaces, as a fraction of C (never reached unless the
+        load is extreme).
+    """
+
+    gap_floor: float = 0.5
+    smooth_gap_floor: float = 1e-3
+
+    def __post_init__(self) -> None:
+        check_finite("film.gap_floor", self.gap_floor, 0.0, 10.0, lo_open=True, unit="sigma")
+        check_finite("film.smooth_gap_floor", self.smooth_gap_floor, 0.0, 0.5, lo_open=True, unit="C")
+
+
+@dataclass(frozen=True)
+class ContactModel:
+    """Kogut–Etsion regime bounds (MODEL.md §6).
+
+    Parameters
+    ----------
+    ep1_bound : float
+        ω/ω_c where elastic-plastic range 1 ends (KE 2003: 6).
+    plastic_bound : float
+        **[A]** ω/ω_c where full plasticity starts. KE 2003: 110 (the paper's Eq. 16 prints 10).
+    """
+
+    ep1_bound: float = 6.0
+    plastic_bound: float = 110.0
+
+    def __post_init__(self) -> None:
+        check_finite("contact.ep1_bound", self.ep1_bound, 1.0, 1e4, lo_open=True)
+        check_finite("contact.plastic_bound", self.plastic_bound, self.ep1_bound, 1e6, lo_open=True)
+
+
+@dataclass(frozen=True)
+class Regime:
+    """**[A]** Lubrication-regime thresholds on the contact load fraction (MODEL.md §1)."""
+
+    hydrodynamic: float = 1e-3
+    boundary: float = 0.9
+
+    def __post_init__(self) -> None:
+        check_finite("regime.hydrodynamic", self.hydrodynamic, 0.0, 1.0, lo_open=True)
+        check_finite("regime.boundary", self.boundary, self.hydrodynamic, 1.0, lo_open=True)
+
+    def classify(self, contact_fraction: float) -> str:
+        """Return ``"hydrodynamic"``, ``"mixed"`` or ``"boundary"``."""
+        if contact_fraction < self.hydrodynamic:
+            return "hydrodynamic"
+        if contact_fraction > self.boundary:
+            return "boundary"
+        return "mixed"
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """Convergence tolerances (MODEL.md §1: Reynolds 1e-6, forces 1e-4 relative)."""
+
+    reynolds: float = 1e-6
+    force: float = 1e-4
+    max_reynolds_iterations: int = 60
+    max_equilibrium_iterations: int = 60
+
+    def __post_init__(self) -> None:
+        check_finite("tolerances.reynolds", self.reynolds, 0.0, 1e-2, lo_open=True)
+        check_finite("tolerances.force", self.force, 0.0, 1e-1, lo_open=True)
+        for name in ("max_reynolds_iterations", "max_equilibrium_iterations"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 10000:
+                raise InputError(f"tolerances.{name}", v, "an integer in [1, 10000]")
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """3-DOF journal/bush model parameters (MODEL.md §7, Table 1).
+
+    Parameters
+    ----------
+    journal_mass : float
+        m_j [kg].
+    bush_mass : float
+        m_b [kg].
+    support_stiffness : float
+        k_s [N/m].
+    damping_ratio : float
+        δ of the bush support, c_s = 2 δ sqrt(k_s m_b) **[A]**.
+    friction : float
+        **[A]** Boundary friction coefficient μ_c (paper §3.5 uses 0.2).
+    """
+
+    journal_mass: float = 50.0
+    bush_mass: float = 100.0
+    support_stiffness: float = 5.18e9
+    damping_ratio: float = 0.01
+    friction: float = 0.2
+
+    def __post_init__(self) -> None:
+        check_finite("dynamics.journal_mass", self.journal_mass, 0.0, 1e7, lo_open=True, unit="kg")
+        check_finite("dynamics.bush_mass", self.bush_mass, 0.0, 1e7, lo_open=True, unit="kg")
+        check_finite("dynamics.support_stiffness", self.support_stiffness, 0.0, 1e14,
+                     lo_open=True, unit="N/m")
+        check_finite("dynamics.damping_ratio", self.damping_ratio, 0.0, 10.0)
+        check_finite("dynamics.friction", self.friction, 0.0, 2.0)
+
+
+@dataclass(frozen=True)
+class Bearing:
+    """A complete bearing configuration (all SI)."""
+
+    geometry: Geometry = field(default_factory=Geometry)
+    grooves: Grooves = field(default_factory=Grooves)
+    surface: Surface = field(default_factory=Surface)
+    bush: Bush = field(default_factory=Bush)
+    journal: Journal = field(default_factory=Journal)
+    lubricant: Lubricant = field(default_factory=Lubricant)
+    grid: Grid = field(default_factory=Grid)
+    film: FilmModel = field(default_factory=FilmModel)
+    contact: ContactModel = field(default_factory=ContactModel)
+    regime: Regime = field(default_factory=Regime)
+    tolerances: Tolerances = field(default_factory=Tolerances)
+    dynamics: Dynamics = field(default_factory=Dynamics)
+
+    def with_(self, **sections: object) -> Bearing:
+        """Return a copy with whole sections replaced (``bearing.with_(grid=Grid(80, 21))``)."""
+        return replace(self, **sections)
+
+    @property
+    def composite_modulus(self) -> float:
+        """E_c from 1/E_c = (1 − ν_B²)/E_B + (1 − ν_j²)/E_j [Pa] (MODEL.md §6)."""
+        b, j = self.bush, self.journal
+        return 1.0 / ((1 - b.poisson**2) / b.modulus + (1 - j.poisson**2) / j.modulus)
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """Load and speed of one steady operating point.
+
+    Parameters
+    ----------
+    load : float
+        External radial load W on the journal [N], acting along +ξ.
+    speed : float
+        Journal angular speed ω_j [rad/s], positive in the +θ sense (from ξ towards κ).
+    """
+
+    load: float
+    speed: float
+
+    def __post_init__(self) -> None:
+        check_finite("load", self.load, 0.0, 1e8, lo_open=True, unit="N")
+        check_finite("speed", self.speed, -1e5, 1e5, unit="rad/s")
+
+    @classmethod
+    def from_rpm(cls, load: float, rpm: float) -> OperatingPoint:
+        """Build from a speed in revolutions per minute."""
+        rpm_f = check_finite("speed", rpm, -1e6, 1e6, unit="r/min")
+        return cls(load=load, speed=rpm_f * 2.0 * math.pi / 60.0)
+
+    @property
+    def rpm(self) -> float:
+        """Speed in revolutions per minute."""
+        return self.speed * 60.0 / (2.0 * math.pi)

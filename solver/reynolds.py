@@ -1,0 +1,422 @@
+"""Mixed-lubrication film at a given journal position and velocity (MODEL.md §3–§4).
+
+The average Reynolds equation with Patir–Cheng flow factors and the Wu–Zheng contact factor is
+discretised by finite volumes (see :mod:`solver._film_jit`); the bush deforms locally under
+p_h + p_c (Winkler, Eq. 38) and the asperities carry the load where the film is thin.
+
+Cavitation is the Swift–Stieber condition written as a complementarity problem: with R the net
+outflow of each cell, ``p ≥ 0, R ≥ 0, p R = 0``. It is solved as ``min(d p, R) = 0`` (d the
+operator's diagonal, to make both sides the same unit) by a semi-smooth Newton method — the
+primal–dual active-set method — with a sparse LU for each step; for a rigid bush (a linear
+M-matrix problem) it ends in finitely many steps. The bush deformation and the contact make
+the equation nonlinear; they are inside the same Newton (their Jacobian is local, so the matrix
+keeps the five-point pattern). Never clipping: negative pressures only ever appear in an
+iterate, and the next step takes those nodes into the ruptured set.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from . import flow_factors as ff
+from .contact import ContactTable, build_contact_table, local_film
+from .errors import InputError, ReynoldsConvergenceError
+from .geometry import FilmGrid, make_grid
+from .params import Bearing
+from .results import FilmSolution
+
+__all__ = ["FilmProblem", "FilmState", "assemble_numpy", "solve_film"]
+
+# Smallest step fraction of the Newton line search before a full (non-monotone) step is taken.
+MIN_STEP = 1.0 / 16.0
+
+
+@dataclass(eq=False)
+class FilmState:
+    """A converged (or last) film solve with what is needed to linearise it.
+
+    Not frozen: it caches the LU factorisation lazily. Public results are :class:`FilmSolution`.
+    """
+
+    problem: FilmProblem
+    position: np.ndarray
+    speed: float
+    velocity: np.ndarray
+    p: np.ndarray  # (n_theta, rows) film pressure
+    h: np.ndarray
+    pc: np.ndarray
+    dpc: np.ndarray
+    factor: np.ndarray  # 1 / (1 − α dp_c/dh)
+    jac: sp.csc_matrix  # ∂Φ/∂p at the solution (ruptured rows = identity·d)
+    ge: np.ndarray  # (nu·n_theta, 2) ∂Φ/∂e at fixed p
+    gv: np.ndarray  # (nu·n_theta, 2) ∂Φ/∂v
+    cavitated: np.ndarray
+    iterations: int
+    residual: float
+    success: bool
+    _lu: object = None
+
+    # ---- integrals -------------------------------------------------------------------------
+    def _integrate(self, field: np.ndarray) -> np.ndarray:
+        """−∫ field · n dA over the bore, [ξ, κ] (the force of a pressure field on the journal)."""
+        g = self.problem.grid
+        w = field @ g.weights
+        scale = -self.problem.bearing.geometry.radius * (2.0 * math.pi / g.n_theta)
+        return scale * np.array([np.dot(w, g.cos), np.dot(w, g.sin)])
+
+    @property
+    def film_force(self) -> np.ndarray:
+        """Film force on the journal [F_ξ, F_κ] [N]."""
+        return self._integrate(self.p)
+
+    @property
+    def contact_force(self) -> np.ndarray:
+        """Asperity contact force on the journal [F_ξ, F_κ] [N]."""
+        return self._integrate(self.pc)
+
+    # ---- linearisation -----------------------------------------------------------------------
+    def _solve_linear(self, rhs: np.ndarray) -> np.ndarray:
+        if self._lu is None:
+            self._lu = spla.splu(self.jac, permc_spec="MMD_AT_PLUS_A")
+        return self._lu.solve(rhs)
+
+    def sensitivities(self) -> tuple[np.ndarray, np.ndarray]:
+        """∂p/∂(e_ξ, e_κ) [Pa/m] and ∂p/∂(v_ξ, v_κ) [Pa·s/m], each (2, n_theta, rows).
+
+        From the linearised film equation at the solution with the ruptured set held (Eq. 5–7:
+        perturbation pressures vanish where p_h = 0), including the local bush deformation.
+        """
+        pr = self.problem
+        nt, rows, nu = pr.grid.n_theta, pr.grid.rows, pr.grid.unknown_rows
+        sol = -self._solve_linear(np.column_stack([self.ge, self.gv]))
+        out = np.zeros((4, nt, rows))
+        out[:, :, 1:1 + nu] = sol.T.reshape(4, nt, nu)
+        return out[:2], out[2:]
+
+    def coefficients(self) -> tuple[np.ndarray, np.ndarray]:
+        """Film stiffness k_ij = −∂F_i/∂e_j [N/m] and damping b_ij = −∂F_i/∂v_j [N·s/m]."""
+        dpe, dpv = self.sensitivities()
+        k = -np.column_stack([self._integrate(dpe[0]), self._integrate(dpe[1])])
+        b = -np.column_stack([self._integrate(dpv[0]), self._integrate(dpv[1])])
+        return k, b
+
+    def force_jacobian(self) -> np.ndarray:
+        """d(F_film + F_contact)/d(e_ξ, e_κ) at fixed velocity [N/m], 2×2."""
+        pr = self.problem
+        dpe, _ = self.sensitivities()
+        cols = []
+        for j, n in enumerate((pr.grid.cos, pr.grid.sin)):
+            dh = self.factor * (-n[:, None] + pr.alpha * dpe[j])
+            cols.append(self._integrate(dpe[j]) + self._integrate(self.dpc * dh))
+        return np.column_stack(cols)
+
+    def contact_stiffness(self) -> float:
+        """k_c: the Eq. 18 local contact stiffness integrated over the bore [N/m]."""
+        pr = self.problem
+        if not pr.table.active:
+            return 0.0
+        from .contact import table_eval
+
+        _, _, k = table_eval(pr.table, self.h)
+        g = pr.grid
+        return float(pr.bearing.geometry.radius * (2 * math.pi / g.n_theta) * np.sum(k @ g.weights))
+
+    def solution(self) -> FilmSolution:
+        """Public record of this film (fields on the full width)."""
+        g = self.problem.grid
+        nu = g.unknown_rows
+        return FilmSolution(
+            theta=g.theta.copy(), y=g.y.copy(), h=g.full(self.h), p_h=g.full(self.p),
+            p_c=g.full(self.pc), film_force=self.film_force, contact_force=self.contact_force,
+            iterations=self.iterations, residual=self.residual, success=self.success,
+            cavitated_fraction=float(np.count_nonzero(self.cavitated)) / (g.n_theta * nu),
+        )
+
+
+class FilmProblem:
+    """Discretisation of one configuration, reused for every journal position and speed.
+
+    Parameters
+    ----------
+    bearing : Bearing
+        Configuration (grid, geometry, grooves, surface, bush).
+    """
+
+    def __init__(self, bearing: Bearing) -> None:
+        self.bearing = bearing
+        self.grid: FilmGrid = make_grid(bearing)
+        self.table: ContactTable = build_contact_table(bearing)
+        self.alpha = bearing.bush.compliance
+        self.rough = not bearing.surface.smooth
+        C = bearing.geometry.clearance
+        sigma = bearing.surface.roughness
+        self.sigma = sigma if self.rough else C  # only a length scale when smooth
+        self.h_floor = bearing.film.gap_floor * sigma if self.rough else bearing.film.smooth_gap_floor * C
+        self.htol = 1e-9 * C
+        g = self.grid
+        self.base = np.repeat((C + g.groove)[:, None], g.rows, axis=1)
+        self._pattern()
+
+    def _pattern(self) -> None:
+        """CSC structure of the five-point Jacobian on the unknown nodes (computed once)."""
+        g = self.grid
+        nt, nu = g.n_theta, g.unknown_rows
+        i, jj = np.meshgrid(np.arange(nt), np.arange(nu), indexing="ij")
+        node = i * nu + jj
+        cols = np.stack([node, ((i + 1) % nt) * nu + jj, ((i - 1) % nt) * nu + jj,
+                         node + 1, node - 1], axis=-1)
+        valid = np.ones((nt, nu, 5), dtype=bool)
+        valid[:, nu - 1, 3] = False  # north of the last unknown row: end row or mirrored into S
+        valid[:, 0, 4] = False  # south of the first unknown row: the end row (p = 0)
+        rows = np.broadcast_to(node[..., None], cols.shape)
+        r, c = rows[valid], cols[valid]
+        order = np.lexsort((r, c))
+        self._valid = valid
+        self._order = order
+        self._indices = r[order].astype(np.int32)
+        self._indptr = np.searchsorted(c[order], np.arange(nt * nu + 1)).astype(np.int32)
+        self._n = nt * nu
+
+    def rigid_film(self, position: np.ndarray) -> np.ndarray:
+        """Film of the undeformed bush, h_geo + h_gro, on the stored rows [m]."""
+        g = self.grid
+        return self.base - position[0] * g.cos[:, None] - position[1] * g.sin[:, None]
+
+    def _csc(self, J: np.ndarray) -> sp.csc_matrix:
+        data = J[self._valid][self._order]
+        return sp.csc_matrix((data, self._indices, self._indptr), shape=(self._n, self._n))
+
+    def _evaluate(self, p, hr, u_half, vel):
+        from ._film_jit import assemble
+
+        g = self.grid
+        h, pc, dpc, worst = local_film(self.table, hr, p, self.alpha, self.htol)
+        factor = 1.0 / (1.0 - self.alpha * dpc)
+        R, diag, J, Ge, Gv, src = assemble(
+            p, h, self.alpha * factor, -g.cos[:, None] * factor, -g.sin[:, None] * factor,
+            g.cos, g.sin, float(vel[0]), float(vel[1]), g.dx, g.dy, u_half,
+            1.0 / (12.0 * self.bearing.lubricant.viscosity), self.sigma, self.h_floor,
+            self.rough, g.mirror)
+        pu = p[:, 1:1 + g.unknown_rows]
+        cav = diag * pu <= R
+        phi = np.where(cav, diag * pu, R)
+        return h, pc, dpc, factor, R, diag, J, Ge, Gv, src, cav, phi, worst
+
+    def solve(self, position, speed: float, velocity=(0.0, 0.0), p0: np.ndarray | None = None,
+              tol: float | None = None, max_iterations: int | None = None) -> FilmState:
+        """Solve the film at one journal position, speed and velocity.
+
+        Parameters
+        ----------
+        position : array_like (2,)
+            Journal centre (e_ξ, e_κ) [m].
+        speed : float
+            ω_j [rad/s].
+        velocity : array_like (2,)
+            Journal centre velocity (v_ξ, v_κ) [m/s] (squeeze film).
+        p0 : ndarray (n_theta, rows), optional
+            Starting pressure (warm start) [Pa].
+        tol : float, optional
+            Relative complementarity residual (default ``bearing.tolerances.reynolds``).
+        max_iterations : int, optional
+
+        Returns
+        -------
+        FilmState
+            ``success`` False when the tolerance was not met (never raised here).
+        """
+        e = np.asarray(position, dtype=float).reshape(2)
+        vel = np.asarray(velocity, dtype=float).reshape(2)
+        if not (np.all(np.isfinite(e)) and np.all(np.isfinite(vel)) and math.isfinite(speed)):
+            raise InputError("position/velocity/speed", (e.tolist(), vel.tolist(), speed), "finite numbers")
+        tol = self.bearing.tolerances.reynolds if tol is None else tol
+        maxit = self.bearing.tolerances.max_reynolds_iterations if max_iterations is None else max_iterations
+        g = self.grid
+        nt, nu = g.n_theta, g.unknown_rows
+        hr = self.rigid_film(e)
+        u_half = 0.5 * speed * self.bearing.geometry.radius
+        p = np.zeros((nt, g.rows))
+        if p0 is not None:
+            p[:, 1:1 + nu] = np.asarray(p0)[:, 1:1 + nu]
+        best = None
+        step = 1.0
+        p_prev = delta = None
+        merit_prev = math.inf
+        it = 0
+        while True:
+            ev = self._evaluate(p, hr, u_half, vel)
+            h, pc, dpc, factor, R, diag, J, Ge, Gv, src, cav, phi, worst = ev
+            scale = float(src.max())
+            merit = float(np.linalg.norm(phi))
+            if scale == 0.0:
+                # No Couette or squeeze source: p = 0 solves the problem exactly.
+                res = 0.0 if not np.any(p) else math.inf
+            else:
+                res = float(np.abs(phi).max()) / scale
+            if best is None or res < best[0]:
+                best = (res, it)
+            if res <= tol or it >= maxit:
+                break
+            if p_prev is not None and merit > (1.0 - 1e-4 * step) * merit_prev and step > MIN_STEP:
+                step *= 0.5  # backtrack along the last Newton direction
+                p = p_prev + step * delta
+                it += 1
+                continue
+            J[cav] = 0.0
+            J[cav, 0] = diag[cav]
+            Ge[cav] = 0.0
+            Gv[cav] = 0.0
+            if scale == 0.0:
+                p[:] = 0.0
+                it += 1
+                continue
+            delta_u = -spla.splu(self._csc(J), permc_spec="MMD_AT_PLUS_A").solve(phi.ravel())
+            delta = np.zeros_like(p)
+            delta[:, 1:1 + nu] = delta_u.reshape(nt, nu)
+            p_prev, merit_prev, step = p, merit, 1.0
+            p = p + delta
+            it += 1
+        J[cav] = 0.0
+        J[cav, 0] = diag[cav]
+        Ge[cav] = 0.0
+        Gv[cav] = 0.0
+        from ._contact_jit import MAX_LOCAL_ITERATIONS
+
+        success = bool(res <= tol and worst <= MAX_LOCAL_ITERATIONS)
+        p_out = np.where(np.pad(cav, ((0, 0), (1, g.rows - 1 - nu))), 0.0, p)
+        return FilmState(
+            problem=self, position=e, speed=float(speed), velocity=vel, p=p_out, h=h, pc=pc,
+            dpc=dpc, factor=factor, jac=self._csc(J), ge=Ge.reshape(nt * nu, 2),
+            gv=Gv.reshape(nt * nu, 2), cavitated=cav, iterations=it, residual=res, success=success,
+        )
+
+
+def solve_film(bearing: Bearing, position, speed: float, velocity=(0.0, 0.0),
+               problem: FilmProblem | None = None) -> FilmSolution:
+    """Solve the film at a prescribed journal position; raise if it does not converge.
+
+    Parameters
+    ----------
+    bearing : Bearing
+    position : array_like (2,)
+        (e_ξ, e_κ) [m].
+    speed : float
+        ω_j [rad/s].
+    velocity : array_like (2,)
+        (v_ξ, v_κ) [m/s].
+    problem : FilmProblem, optional
+        Reuse a discretisation of ``bearing``.
+
+    Raises
+    ------
+    ReynoldsConvergenceError
+        With the unconverged :class:`FilmSolution` as ``reached``.
+    """
+    pr = problem if problem is not None else FilmProblem(bearing)
+    st = pr.solve(position, speed, velocity)
+    sol = st.solution()
+    if not st.success:
+        raise ReynoldsConvergenceError("film solve did not converge", st.iterations, st.residual, sol)
+    return sol
+
+
+def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.ndarray,
+                   dhdex: np.ndarray, dhdek: np.ndarray, speed: float, velocity=(0.0, 0.0)):
+    """Pure-NumPy twin of :func:`solver._film_jit.assemble` (vectorised, same outputs)."""
+    g = problem.grid
+    nt, rows, nu = g.n_theta, g.rows, g.unknown_rows
+    eta = problem.bearing.lubricant.viscosity
+    sigma, hf, rough = problem.sigma, problem.h_floor, problem.rough
+
+    def cond(hface):
+        hc = np.maximum(hface, hf)
+        act = (hface > hf).astype(float)
+        if rough:
+            phi, dphi = ff.pressure_factor(hc / sigma)
+            dphi = dphi / sigma
+        else:
+            phi, dphi = np.ones_like(hc), np.zeros_like(hc)
+        return phi * hc**3 / (12 * eta), act * (dphi * hc**3 + 3 * phi * hc**2) / (12 * eta)
+
+    if rough:
+        H = h / sigma
+        phic, dphic = ff.contact_factor(H)
+        dphic = dphic / sigma
+        Hf = hf / sigma
+        ps, dps = ff.shear_factor(np.maximum(H, Hf))
+        dps = np.where(H > Hf, dps, 0.0)
+        c = sigma * (ff.mean_gap(H) - ps)
+        dc = phic - dps
+    else:
+        c, dc, phic, dphic = h, np.ones_like(h), np.ones_like(h), np.zeros_like(h)
+    E = lambda a: np.roll(a, -1, axis=0)  # noqa: E731  east neighbour (i+1)
+    W = lambda a: np.roll(a, 1, axis=0)  # noqa: E731  west neighbour (i-1)
+    gt, dgt = cond(0.5 * (h + E(h)))
+    gy, dgy = cond(0.5 * (h[:, :-1] + h[:, 1:]))
+    ax, ay = 1 / g.dx**2, 1 / g.dy**2
+    cx = 0.5 * speed * problem.bearing.geometry.radius / (2 * g.dx)
+    u = slice(1, 1 + nu)
+    P = p[:, u]
+    R = np.zeros((nt, nu))
+    J = np.zeros((nt, nu, 5))
+    Ge = np.zeros((nt, nu, 2))
+    diag = np.zeros((nt, nu))
+    dex = np.stack([dhdex, dhdek])
+
+    def face(gf, dgf, pn, dhdp_n, dex_n, slot, scale_a):
+        nonlocal R, diag
+        dp = P - pn
+        R += scale_a * gf * dp
+        diag += scale_a * gf
+        J[..., 0] += scale_a * (gf + 0.5 * dgf * dhdp[:, u] * dp)
+        if slot is not None:
+            J[..., slot] += scale_a * (-gf + 0.5 * dgf * dhdp_n * dp)
+        for k in range(2):
+            Ge[..., k] += scale_a * 0.5 * dgf * (dex[k][:, u] + dex_n[k]) * dp
+
+    face(gt[:, u], dgt[:, u], E(p)[:, u], E(dhdp)[:, u], [E(d)[:, u] for d in dex], 1, ax)
+    face(W(gt)[:, u], W(dgt)[:, u], W(p)[:, u], W(dhdp)[:, u], [W(d)[:, u] for d in dex], 2, ax)
+    fs = np.ones(nu)
+    if g.mirror:
+        fs[-1] = 2.0
+    s_lo = slice(0, nu)
+    face(gy[:, s_lo], dgy[:, s_lo], p[:, s_lo], dhdp[:, s_lo], [d[:, s_lo] for d in dex], 4, ay * fs)
+    n_n = nu - 1 if g.mirror else nu
+    s_hi = slice(1, 1 + n_n)
+    north = np.zeros((nt, nu, 5))
+    Jsave, Rsave, Gsave, dsave = J.copy(), R.copy(), Ge.copy(), diag.copy()
+    J[:], R[:], Ge[:], diag[:] = 0.0, 0.0, 0.0, 0.0
+    Pn = P[:, :n_n]
+    gN, dgN = gy[:, s_hi], dgy[:, s_hi]
+    dp = Pn - p[:, 2:2 + n_n]
+    R[:, :n_n] += ay * gN * dp
+    diag[:, :n_n] += ay * gN
+    north[:, :n_n, 0] = ay * (gN + 0.5 * dgN * dhdp[:, 1:1 + n_n] * dp)
+    north[:, :n_n, 3] = ay * (-gN + 0.5 * dgN * dhdp[:, 2:2 + n_n] * dp)
+    for k in range(2):
+        Ge[:, :n_n, k] += ay * 0.5 * dgN * (dex[k][:, 1:1 + n_n] + dex[k][:, 2:2 + n_n]) * dp
+    J = Jsave + north
+    R = Rsave + R
+    Ge = Gsave + Ge
+    diag = dsave + diag
+    cou = cx * (E(c) - W(c))[:, u]
+    R = R + cou
+    J[..., 1] += cx * (E(dc) * E(dhdp))[:, u]
+    J[..., 2] -= cx * (W(dc) * W(dhdp))[:, u]
+    for k in range(2):
+        Ge[..., k] += cx * (E(dc) * E(dex[k]) - W(dc) * W(dex[k]))[:, u]
+    vx, vk = velocity
+    hd = -(vx * g.cos + vk * g.sin)[:, None]
+    R = R + phic[:, u] * hd
+    J[..., 0] += dphic[:, u] * dhdp[:, u] * hd
+    for k in range(2):
+        Ge[..., k] += dphic[:, u] * dex[k][:, u] * hd
+    Gv = np.stack([-phic[:, u] * g.cos[:, None], -phic[:, u] * g.sin[:, None]], axis=-1)
+    src = np.abs(cou) + np.abs(phic[:, u] * hd)
+    # J slots: the last unknown row's north neighbour is p = 0 (end row) or mirrored into S
+    return R, diag, J, Ge, Gv, src
