@@ -104,7 +104,7 @@ def node_content(h, h_floor, sigma, rough):
     phic, dphic = contact_factor(H)
     T = mean_gap(H)
     Hf = h_floor / sigma
-    if H > Hf:
+    if Hf < H:
         ps, dps = shear_factor(H)
     else:
         ps, _ = shear_factor(Hf)

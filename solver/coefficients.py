@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InputError, ReynoldsConvergenceError
-from .reynolds import FilmState
 from .results import Coefficients
+from .reynolds import FilmState
 
 __all__ = ["film_coefficients"]
 

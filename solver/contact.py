@@ -27,6 +27,7 @@ k(h) of Eq. 18 (for the reported contact stiffness k_c) separately.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -187,10 +188,10 @@ def _quadrature_nodes(m: AsperityModel, sigma_s: float, w_max: float,
     xg, wg = _gauss(n_gauss)
     cuts = [0.0, *[b for b in m.bounds if b < w_max], w_max]
     nodes, weights = [], []
-    for lo, hi in zip(cuts[:-1], cuts[1:], strict=True):
+    for lo, hi in itertools.pairwise(cuts):
         n_pan = max(1, math.ceil((hi - lo) / panel))
         edges = np.linspace(lo, hi, n_pan + 1)
-        for a, b in zip(edges[:-1], edges[1:], strict=True):
+        for a, b in itertools.pairwise(edges):
             nodes.append(a + (b - a) * xg)
             weights.append((b - a) * wg)
     return np.concatenate(nodes), np.concatenate(weights)

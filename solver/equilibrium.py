@@ -16,8 +16,8 @@ from scipy.optimize import brentq
 
 from .errors import EquilibriumConvergenceError
 from .params import Bearing, OperatingPoint
-from .reynolds import FilmProblem, FilmState
 from .results import Equilibrium
+from .reynolds import FilmProblem, FilmState
 
 __all__ = ["ocvirk_guess", "solve_equilibrium"]
 

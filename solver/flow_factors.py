@@ -32,10 +32,11 @@ def pressure_factor(H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def shear_factor(H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Φ_s(H) and dΦ_s/dH for H > 0."""
     H = np.asarray(H, dtype=float)
-    low = 1.899 * H**0.98 * np.exp(-0.92 * H + 0.05 * H * H)
+    Hl = np.minimum(H, 5.0)  # the low branch only matters below 5; keeps exp finite in grooves
+    low = 1.899 * Hl**0.98 * np.exp(-0.92 * Hl + 0.05 * Hl * Hl)
     high = 1.126 * np.exp(-0.25 * H)
     v = np.where(H <= 5.0, low, high)
-    d = np.where(H <= 5.0, low * (0.98 / H - 0.92 + 0.1 * H), -0.25 * high)
+    d = np.where(H <= 5.0, low * (0.98 / Hl - 0.92 + 0.1 * Hl), -0.25 * high)
     return v, d
 
 

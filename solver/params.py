@@ -15,9 +15,26 @@ from dataclasses import dataclass, field, replace
 from .errors import InputError, check_finite
 
 __all__ = [
-    "Geometry", "Grooves", "Surface", "Bush", "Journal", "Lubricant", "Grid", "FilmModel",
-    "ContactModel", "Regime", "Tolerances", "Dynamics", "Bearing", "OperatingPoint",
+    "Bearing",
+    "Bush",
+    "ContactModel",
+    "Dynamics",
+    "FilmModel",
+    "Geometry",
+    "Grid",
+    "Grooves",
+    "Journal",
+    "Lubricant",
+    "OperatingPoint",
+    "Regime",
+    "Surface",
+    "Tolerances",
 ]
+
+
+def _check_int(name: str, value: object, lo: int, hi: int) -> None:
+    if not isinstance(value, int) or isinstance(value, bool) or not lo <= value <= hi:
+        raise InputError(name, value, f"an integer in [{lo}, {hi}]")
 
 
 @dataclass(frozen=True)
@@ -68,8 +85,7 @@ class Grooves:
     offset: float | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.count, int) or isinstance(self.count, bool) or not 0 <= self.count <= 64:
-            raise InputError("grooves.count", self.count, "an integer in [0, 64]")
+        _check_int("grooves.count", self.count, 0, 64)
         check_finite("grooves.depth", self.depth, 0.0, 0.1, unit="m")
         limit = 2 * math.pi / self.count if self.count else math.pi
         check_finite("grooves.width", self.width, 0.0, limit, lo_open=self.count > 0,
@@ -217,10 +233,8 @@ class Grid:
     theta_start: float = 0.0
 
     def __post_init__(self) -> None:
-        if not isinstance(self.n_theta, int) or isinstance(self.n_theta, bool) or not 16 <= self.n_theta <= 4096:
-            raise InputError("grid.n_theta", self.n_theta, "an integer in [16, 4096]")
-        if not isinstance(self.n_axial, int) or isinstance(self.n_axial, bool) or not 5 <= self.n_axial <= 1025:
-            raise InputError("grid.n_axial", self.n_axial, "an integer in [5, 1025]")
+        _check_int("grid.n_theta", self.n_theta, 16, 4096)
+        _check_int("grid.n_axial", self.n_axial, 5, 1025)
         check_finite("grid.theta_start", self.theta_start, -2 * math.pi, 2 * math.pi, unit="rad")
 
 
@@ -300,9 +314,7 @@ class Tolerances:
         check_finite("tolerances.reynolds", self.reynolds, 0.0, 1e-2, lo_open=True)
         check_finite("tolerances.force", self.force, 0.0, 1e-1, lo_open=True)
         for name in ("max_reynolds_iterations", "max_equilibrium_iterations"):
-            v = getattr(self, name)
-            if not isinstance(v, int) or isinstance(v, bool) or not 1 <= v <= 10000:
-                raise InputError(f"tolerances.{name}", v, "an integer in [1, 10000]")
+            _check_int(f"tolerances.{name}", getattr(self, name), 1, 10000)
 
 
 @dataclass(frozen=True)

@@ -7,8 +7,8 @@ import time
 from .coefficients import film_coefficients
 from .equilibrium import solve_equilibrium
 from .params import Bearing, OperatingPoint
-from .reynolds import FilmProblem
 from .results import PointResult
+from .reynolds import FilmProblem
 
 __all__ = ["solve_point"]
 

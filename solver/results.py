@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FilmSolution", "Coefficients", "Equilibrium", "PointResult"]
+__all__ = ["Coefficients", "Equilibrium", "FilmSolution", "PointResult"]
 
 
 @dataclass(frozen=True, eq=False)

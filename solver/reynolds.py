@@ -32,8 +32,13 @@ from .results import FilmSolution
 
 __all__ = ["FilmProblem", "FilmState", "assemble_numpy", "solve_film"]
 
-# Smallest step fraction of the Newton line search before a full (non-monotone) step is taken.
-MIN_STEP = 1.0 / 16.0
+# Smallest step fraction of the Newton line search before the step is taken anyway.
+MIN_STEP = 1.0 / 64.0
+# Trust region of the soft bush: one Newton step may change the predicted bush deformation at a
+# node by at most this fraction of the local film. Without it, a step from a thin rigid film
+# predicts pressures whose deformation opens the film many times over, and the iteration
+# oscillates between overshoots (soft elastohydrodynamic contact).
+MAX_FILM_CHANGE = 0.5
 
 
 @dataclass(eq=False)
@@ -250,14 +255,11 @@ class FilmProblem:
         it = 0
         while True:
             ev = self._evaluate(p, hr, u_half, vel)
-            h, pc, dpc, factor, R, diag, J, Ge, Gv, src, cav, phi, worst = ev
+            h, pc, dpc, factor, _, diag, J, Ge, Gv, src, cav, phi, worst = ev
             scale = float(src.max())
             merit = float(np.linalg.norm(phi))
-            if scale == 0.0:
-                # No Couette or squeeze source: p = 0 solves the problem exactly.
-                res = 0.0 if not np.any(p) else math.inf
-            else:
-                res = float(np.abs(phi).max()) / scale
+            # Without a Couette or squeeze source p = 0 solves the problem exactly.
+            res = float(np.abs(phi).max()) / scale if scale > 0.0 else (math.inf if np.any(p) else 0.0)
             if best is None or res < best[0]:
                 best = (res, it)
             if res <= tol or it >= maxit:
@@ -275,11 +277,23 @@ class FilmProblem:
                 p[:] = 0.0
                 it += 1
                 continue
-            delta_u = -spla.splu(self._csc(J), permc_spec="MMD_AT_PLUS_A").solve(phi.ravel())
+            try:
+                delta_u = -spla.splu(self._csc(J), permc_spec="MMD_AT_PLUS_A").solve(phi.ravel())
+            except RuntimeError:  # singular Jacobian: report the iterate as unconverged
+                break
+            if not np.all(np.isfinite(delta_u)):
+                break
             delta = np.zeros_like(p)
             delta[:, 1:1 + nu] = delta_u.reshape(nt, nu)
-            p_prev, merit_prev, step = p, merit, 1.0
-            p = p + delta
+            step = 1.0
+            if self.alpha > 0.0:
+                dh = np.abs(self.alpha * factor[:, 1:1 + nu] * delta[:, 1:1 + nu])
+                room = MAX_FILM_CHANGE * np.maximum(h[:, 1:1 + nu], self.h_floor)
+                worst_ratio = float(np.max(dh / room))
+                if worst_ratio > 1.0:
+                    step = 1.0 / worst_ratio
+            p_prev, merit_prev = p, merit
+            p = p + step * delta
             it += 1
         J[cav] = 0.0
         J[cav, 0] = diag[cav]
@@ -329,7 +343,7 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
                    dhdex: np.ndarray, dhdek: np.ndarray, speed: float, velocity=(0.0, 0.0)):
     """Pure-NumPy twin of :func:`solver._film_jit.assemble` (vectorised, same outputs)."""
     g = problem.grid
-    nt, rows, nu = g.n_theta, g.rows, g.unknown_rows
+    nt, nu = g.n_theta, g.unknown_rows
     eta = problem.bearing.lubricant.viscosity
     sigma, hf, rough = problem.sigma, problem.h_floor, problem.rough
 
@@ -349,7 +363,7 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
         dphic = dphic / sigma
         Hf = hf / sigma
         ps, dps = ff.shear_factor(np.maximum(H, Hf))
-        dps = np.where(H > Hf, dps, 0.0)
+        dps = np.where(Hf < H, dps, 0.0)
         c = sigma * (ff.mean_gap(H) - ps)
         dc = phic - dps
     else:
@@ -386,24 +400,17 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
         fs[-1] = 2.0
     s_lo = slice(0, nu)
     face(gy[:, s_lo], dgy[:, s_lo], p[:, s_lo], dhdp[:, s_lo], [d[:, s_lo] for d in dex], 4, ay * fs)
+    # north (j+1) for every unknown row except the mid-plane (mirrored into S above); on the
+    # last row of a full-width grid the north neighbour is the end row, p = 0, no matrix slot
     n_n = nu - 1 if g.mirror else nu
-    s_hi = slice(1, 1 + n_n)
-    north = np.zeros((nt, nu, 5))
-    Jsave, Rsave, Gsave, dsave = J.copy(), R.copy(), Ge.copy(), diag.copy()
-    J[:], R[:], Ge[:], diag[:] = 0.0, 0.0, 0.0, 0.0
-    Pn = P[:, :n_n]
-    gN, dgN = gy[:, s_hi], dgy[:, s_hi]
-    dp = Pn - p[:, 2:2 + n_n]
+    dp = P[:, :n_n] - p[:, 2:2 + n_n]
+    gN, dgN = gy[:, 1:1 + n_n], dgy[:, 1:1 + n_n]
     R[:, :n_n] += ay * gN * dp
     diag[:, :n_n] += ay * gN
-    north[:, :n_n, 0] = ay * (gN + 0.5 * dgN * dhdp[:, 1:1 + n_n] * dp)
-    north[:, :n_n, 3] = ay * (-gN + 0.5 * dgN * dhdp[:, 2:2 + n_n] * dp)
+    J[:, :n_n, 0] += ay * (gN + 0.5 * dgN * dhdp[:, 1:1 + n_n] * dp)
+    J[:, :n_n, 3] += ay * (-gN + 0.5 * dgN * dhdp[:, 2:2 + n_n] * dp)
     for k in range(2):
         Ge[:, :n_n, k] += ay * 0.5 * dgN * (dex[k][:, 1:1 + n_n] + dex[k][:, 2:2 + n_n]) * dp
-    J = Jsave + north
-    R = Rsave + R
-    Ge = Gsave + Ge
-    diag = dsave + diag
     cou = cx * (E(c) - W(c))[:, u]
     R = R + cou
     J[..., 1] += cx * (E(dc) * E(dhdp))[:, u]
@@ -418,5 +425,4 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
         Ge[..., k] += dphic[:, u] * dex[k][:, u] * hd
     Gv = np.stack([-phic[:, u] * g.cos[:, None], -phic[:, u] * g.sin[:, None]], axis=-1)
     src = np.abs(cou) + np.abs(phic[:, u] * hd)
-    # J slots: the last unknown row's north neighbour is p = 0 (end row) or mirrored into S
     return R, diag, J, Ge, Gv, src

@@ -1,0 +1,69 @@
+"""The ``wlbfmu`` command line: ``wlbfmu point``, ``wlbfmu config``.
+
+Each subcommand is a module with ``add_parser(subparsers, parents)`` and ``run(args) -> int``;
+heavy imports (the numerical core) happen inside ``run``. Exit status: 0 success, 2 usage or
+input error (one ``wlbfmu: error: ...`` line on stderr), 3 a solve that did not converge.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from wlbfmu import __version__
+
+from . import _common
+from . import config as config_cmd
+from . import point as point_cmd
+
+__all__ = ["main"]
+
+EXIT_INPUT = 2
+EXIT_CONVERGENCE = 3
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``wlbfmu`` with all subcommands."""
+    parser = argparse.ArgumentParser(
+        prog="wlbfmu",
+        description="Tribo-dynamic model of a water-lubricated stern-tube bearing.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    parents = [_common.config_options()]
+    for module in (point_cmd, config_cmd):
+        module.add_parser(sub, parents)
+    return parser
+
+
+def _fail(message: object, status: int) -> int:
+    print(f"wlbfmu: error: {' '.join(str(message).split())}", file=sys.stderr)
+    return status
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 success, 2 usage or input error, 3 no convergence.
+    """
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # --help, --version (0) and usage errors (2), already printed
+        return exc.code if isinstance(exc.code, int) else EXIT_INPUT
+    from wlbfmu.errors import ConvergenceError, InputError
+
+    try:
+        return args.run(args)
+    except InputError as exc:
+        return _fail(exc, EXIT_INPUT)
+    except ConvergenceError as exc:
+        return _fail(exc, EXIT_CONVERGENCE)

@@ -1,0 +1,124 @@
+"""One steady operating point: equilibrium, film coefficients and contact stiffness."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from solver.errors import check_finite
+from solver.params import Bearing, OperatingPoint
+from solver.results import PointResult
+
+__all__ = ["LOAD_RANGE", "POINT_UNITS", "SPEED_RANGE_RPM", "operating_point", "point_to_dict"]
+
+#: Valid load range [N] and speed range [r/min] (the speed bound is the solver's 1e5 rad/s).
+LOAD_RANGE = (0.0, 1e8)
+SPEED_RANGE_RPM = (-9.5e5, 9.5e5)
+
+#: Unit of every numeric entry of :func:`point_to_dict` ("-" = dimensionless).
+POINT_UNITS = {
+    "load": "N",
+    "speed_rpm": "r/min",
+    "eccentricity": "-",
+    "attitude_deg": "deg",
+    "h_min": "m",
+    "contact_load": "N",
+    "contact_fraction": "-",
+    "max_contact_pressure": "Pa",
+    "max_film_pressure": "Pa",
+    "film_force": "N",
+    "k": "N/m",
+    "b": "N*s/m",
+    "k_c": "N/m",
+    "iterations": "-",
+    "reynolds_iterations": "-",
+    "residual": "-",
+    "seconds": "s",
+}
+
+
+def operating_point(
+    load_N: float,
+    speed_rpm: float,
+    bearing: Bearing | None = None,
+    guess: PointResult | None = None,
+) -> PointResult:
+    """Solve one steady operating point.
+
+    Parameters
+    ----------
+    load_N : float
+        External radial load W [N], > 0.
+    speed_rpm : float
+        Journal speed n [r/min], positive in the sense of rotation (θ from ξ towards κ).
+    bearing : Bearing, optional
+        Configuration (default: ``Bearing()``, the ``table1`` preset); see :func:`load_config`.
+    guess : PointResult, optional
+        A nearby solution to start the equilibrium search from (continuation along a sweep).
+
+    Returns
+    -------
+    PointResult
+
+    Raises
+    ------
+    InputError
+        ``load`` or ``speed`` out of range, or an invalid bearing.
+    ConvergenceError
+        The film or equilibrium solve did not converge.
+    """
+    load = check_finite("load", load_N, *LOAD_RANGE, lo_open=True, unit="N")
+    rpm = check_finite("speed", speed_rpm, *SPEED_RANGE_RPM, unit="r/min")
+    from solver import solve_point  # the numerical core (numba) loads on first use
+
+    op = OperatingPoint.from_rpm(load, rpm)
+    return solve_point(bearing if bearing is not None else Bearing(), op, guess)
+
+
+def _num(x: Any) -> float | None:
+    """A JSON-ready float (``None`` for NaN or infinity)."""
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _matrix(m: Any) -> list[list[float | None]]:
+    return [[_num(v) for v in row] for row in m]
+
+
+def point_to_dict(result: PointResult) -> dict[str, Any]:
+    """Flatten a point result into JSON-ready values (SI, attitude in degrees).
+
+    Parameters
+    ----------
+    result : PointResult
+
+    Returns
+    -------
+    dict
+        Keys of :data:`POINT_UNITS` plus ``regime``, ``converged`` and ``units`` (the unit of each
+        numeric key). 2×2 matrices are ``[[ξξ, ξκ], [κξ, κκ]]``; ``film_force`` is ``[ξ, κ]``.
+        Non-finite numbers become ``None``.
+    """
+    eq = result.equilibrium
+    return {
+        "load": _num(result.load),
+        "speed_rpm": _num(result.speed * 60.0 / (2.0 * math.pi)),
+        "eccentricity": _num(eq.eccentricity),
+        "attitude_deg": _num(math.degrees(eq.attitude)),
+        "h_min": _num(eq.h_min),
+        "contact_load": _num(eq.contact_load),
+        "contact_fraction": _num(eq.contact_fraction),
+        "max_contact_pressure": _num(eq.max_contact_pressure),
+        "max_film_pressure": _num(eq.max_film_pressure),
+        "film_force": [_num(v) for v in eq.film.film_force],
+        "k": _matrix(result.coefficients.k),
+        "b": _matrix(result.coefficients.b),
+        "k_c": _num(result.contact_stiffness),
+        "regime": str(eq.regime),
+        "converged": bool(result.success),
+        "iterations": int(eq.iterations),
+        "reynolds_iterations": int(eq.reynolds_iterations),
+        "residual": _num(eq.residual),
+        "seconds": _num(result.seconds),
+        "units": dict(POINT_UNITS),
+    }
