@@ -11,7 +11,8 @@ paper's Eq. 10–15)::
     ω/ω_c ≥ 110          P = 2π β H ω
 
 KE's fits are not exactly continuous at the bounds: the load jumps by +3.0 % at ω_c, +2.1 % at
-6 ω_c and +10.6 % at 110 ω_c. That is the published model, kept as it is.
+6 ω_c and +10.6 % at 110 ω_c (the stiffness by −2.2 %, −11.0 %, −12.7 %). That is the published
+model, kept as it is.
 
 Rough surface (Greenwood–Williamson with Gaussian summit heights of standard deviation σ_s,
 density D): at local separation h of the mean planes, with ω = z − h,
@@ -47,7 +48,7 @@ H_LO = -12.0
 H_HI = 8.0
 N_TABLE = 2001
 _MAX_LOCAL = 100  # as MAX_LOCAL_ITERATIONS in _contact_jit
-N_GAUSS = 8  # Gauss–Legendre points per panel of width σ_s/4; converged to < 1e-8 relative (tests)
+N_GAUSS = 8  # Gauss–Legendre points per panel of width σ_s/4; converged to < 1e-7 relative (tests)
 
 
 @dataclass(frozen=True)
@@ -189,6 +190,13 @@ def _quadrature_nodes(m: AsperityModel, sigma_s: float, w_max: float,
     cuts = [0.0, *[b for b in m.bounds if b < w_max], w_max]
     nodes, weights = [], []
     for lo, hi in itertools.pairwise(cuts):
+        if lo == 0.0:
+            # Elastic range: P ~ ω^{3/2}, dP/dω ~ ω^{1/2}. The substitution ω = hi·t² makes both
+            # smooth in t, so Gauss–Legendre converges fast despite the root at ω = 0.
+            t, wt = _gauss(2 * n_gauss)
+            nodes.append(hi * t * t)
+            weights.append(2.0 * hi * t * wt)
+            continue
         n_pan = max(1, math.ceil((hi - lo) / panel))
         edges = np.linspace(lo, hi, n_pan + 1)
         for a, b in itertools.pairwise(edges):

@@ -133,7 +133,7 @@ def make_grid(bearing: Bearing) -> FilmGrid:
     dy = L / (g.n_axial - 1)
     w = np.full(g.n_axial, dy)
     w[0] = w[-1] = 0.5 * dy
-    mirror = g.n_axial % 2 == 1
+    mirror = g.symmetry and g.n_axial % 2 == 1
     if mirror:
         mid = g.n_axial // 2
         rows = mid + 1

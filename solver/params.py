@@ -226,11 +226,15 @@ class Grid:
         solver uses the mid-plane symmetry of the aligned bearing and solves one half exactly.
     theta_start : float
         Angle of the first circumferential node from the load line [rad] (for invariance tests).
+    symmetry : bool
+        Solve one half about the mid-plane when n_axial is odd (exact for the aligned journal and
+        straight grooves of this model; about 3× faster). False solves the full width.
     """
 
     n_theta: int = 160
     n_axial: int = 41
     theta_start: float = 0.0
+    symmetry: bool = True
 
     def __post_init__(self) -> None:
         _check_int("grid.n_theta", self.n_theta, 16, 4096)

@@ -32,8 +32,11 @@ from .results import FilmSolution
 
 __all__ = ["FilmProblem", "FilmState", "assemble_numpy", "solve_film"]
 
-# Smallest step fraction of the Newton line search before the step is taken anyway.
+# Non-monotone line search: the active-set steps of a (near-)linear problem may raise the
+# residual norm on the way to the right ruptured set, so only a step that raises it more than
+# MERIT_GROWTH times is halved, down to MIN_STEP.
 MIN_STEP = 1.0 / 64.0
+MERIT_GROWTH = 10.0
 # Trust region of the soft bush: one Newton step may change the predicted bush deformation at a
 # node by at most this fraction of the local film. Without it, a step from a thin rigid film
 # predicts pressures whose deformation opens the film many times over, and the iteration
@@ -264,7 +267,7 @@ class FilmProblem:
                 best = (res, it)
             if res <= tol or it >= maxit:
                 break
-            if p_prev is not None and merit > (1.0 - 1e-4 * step) * merit_prev and step > MIN_STEP:
+            if p_prev is not None and merit > MERIT_GROWTH * merit_prev and step > MIN_STEP:
                 step *= 0.5  # backtrack along the last Newton direction
                 p = p_prev + step * delta
                 it += 1

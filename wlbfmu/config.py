@@ -298,6 +298,15 @@ def _coerce(k: _Key, value: Any, source: str | None) -> Any:
     """Check (and for strings, parse) a value for key ``k``; degrees become radians."""
     if k.optional and (value is None or (isinstance(value, str) and value.strip().lower() in _NONE_WORDS)):
         return None
+    if k.base is bool:
+        text = value.strip().lower() if isinstance(value, str) else value
+        if text in (True, "true", "yes", "on", "1"):
+            return True
+        if text in (False, "false", "no", "off", "0"):
+            return False
+        expected = "a boolean (true or false)"
+        raise ConfigError(f"{k.key} = {value!r} is invalid{_where(source)}: expected {expected}",
+                          name=k.key, value=value, expected=expected)
     kind = {int: numbers.Integral, float: numbers.Real, str: str}[k.base]
     try:
         if isinstance(value, str) and k.base is not str:

@@ -24,6 +24,8 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
 def _toml_value(v: Any) -> str:
     if v is None:
         return '"auto"'
+    if isinstance(v, bool):
+        return "true" if v else "false"
     if isinstance(v, str):
         return json.dumps(v)
     if isinstance(v, float):

@@ -1,0 +1,151 @@
+"""Kogut–Etsion asperity contact and the rough-surface integrals (issue 2, test 5; MODEL.md §6)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from solver import Bearing, asperity_load, asperity_stiffness, build_contact_table
+from solver.contact import AsperityModel, rough_surface_integrals, table_eval
+
+# Kogut & Etsion (2003) fits meet at the regime bounds only approximately; the jumps implied by
+# their published constants are computed in the test from those constants (not from the code)
+# and must be small: at most these (3.0 %, 2.1 %, 10.6 % in load; 2.2 %, 11.0 %, 12.7 % in stiffness).
+KE_LOAD_JUMP_MAX = 0.11
+KE_STIFFNESS_JUMP_MAX = 0.13
+DERIV_RTOL = 1e-6  # central difference vs analytic stiffness inside one regime
+FIELD_RTOL = 0.01  # issue 2 test 5: contact stiffness vs numerical derivative of the load
+QUADRATURE_RTOL = 1e-7  # 8 vs 24 Gauss points per σ/4 panel (the far tail, H = 5, sets it)
+TABLE_VALUE_RTOL = 1e-6  # cubic Hermite on a 0.01σ grid: O(Δ⁴) in the value
+TABLE_SLOPE_RTOL = 1e-3  # its derivative, and linear interpolation of k: O(Δ²)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return AsperityModel.from_bearing(Bearing())
+
+
+def test_constants_follow_kogut_etsion(model):
+    b = Bearing()
+    K = 0.454 + 0.41 * b.bush.poisson
+    Ec = 1 / ((1 - 0.27**2) / 2.32e9 + (1 - 0.3**2) / 210e9)
+    wc = (math.pi * K * b.bush.hardness / (2 * Ec)) ** 2 * 20e-6
+    assert model.critical_interference == pytest.approx(wc)
+    # P_c is the Hertz load at ω_c (definition of the critical interference)
+    hertz = 4 / 3 * Ec * math.sqrt(20e-6) * model.critical_interference**1.5
+    assert model.critical_load == pytest.approx(hertz, rel=1e-12)
+
+
+def test_elastic_range_is_hertz(model):
+    w = np.linspace(0.01, 0.99, 7) * model.critical_interference
+    hertz = 4 / 3 * model.modulus * math.sqrt(model.radius) * w**1.5
+    np.testing.assert_allclose(asperity_load(w, model), hertz, rtol=1e-14)
+
+
+def _ke_jumps(K: float, bound: float) -> tuple[float, float]:
+    """Relative load and stiffness jumps of KE's fits at a bound, from their constants alone.
+
+    Loads in units of P_c and stiffnesses in units of P_c/ω_c, x = ω/ω_c; the plastic law
+    2πβHω equals (3/K) x P_c since P_c/ω_c = (2/3)πKHβ.
+    """
+    laws = {  # (load below, load above, stiffness below, stiffness above)
+        1.0: (1.0, 1.03, 1.5, 1.03 * 1.425),
+        6.0: (1.03 * 6**1.425, 1.40 * 6**1.263, 1.03 * 1.425 * 6**0.425, 1.40 * 1.263 * 6**0.263),
+        110.0: (1.40 * 110**1.263, 3 / K * 110, 1.40 * 1.263 * 110**0.263, 3 / K),
+    }
+    lb, la, kb, ka = laws[bound]
+    return la / lb - 1.0, ka / kb - 1.0
+
+
+@pytest.mark.parametrize("bound", [1.0, 6.0, 110.0])
+def test_load_and_stiffness_nearly_continuous_at_bounds(model, bound):
+    wc = model.critical_interference
+    lo, hi = bound * wc * (1 - 1e-12), bound * wc * (1 + 1e-12)
+    pl, ph = asperity_load(np.array([lo, hi]), model)
+    kl, kh = asperity_stiffness(np.array([lo, hi]), model)
+    load_jump, stiff_jump = _ke_jumps(model.k_factor, bound)
+    assert ph / pl - 1 == pytest.approx(load_jump, abs=1e-9)
+    assert kh / kl - 1 == pytest.approx(stiff_jump, abs=1e-9)
+    assert abs(load_jump) < KE_LOAD_JUMP_MAX
+    assert abs(stiff_jump) < KE_STIFFNESS_JUMP_MAX
+
+
+@pytest.mark.parametrize("x", [0.3, 0.9, 1.5, 4.0, 8.0, 50.0, 100.0, 200.0])
+def test_stiffness_is_derivative_of_load(model, x):
+    w = x * model.critical_interference
+    d = 1e-6 * w
+    fd = (asperity_load(w + d, model) - asperity_load(w - d, model)) / (2 * d)
+    assert float(asperity_stiffness(w, model)) == pytest.approx(float(fd), rel=DERIV_RTOL)
+
+
+def test_rough_surface_stiffness_is_derivative_of_pressure():
+    """Eq. 18 stiffness vs −dp_c/dh by central differences of the quadrature, H = −1 … 3.
+
+    At deeper interference the KE load jumps (10.6 % at 110 ω_c ≈ 4σ) make −dp_c/dh exceed the
+    Eq. 18 integral: 2 % at H = −2, 14 % at H = −4 (reported in docs/validation.md).
+    """
+    b = Bearing()
+    m = AsperityModel.from_bearing(b)
+    s = b.surface.roughness
+    H = np.array([-1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0])
+    d = 1e-4 * s
+    p_hi, _, _ = rough_surface_integrals(H * s + d, m, s, b.surface.asperity_density)
+    p_lo, _, _ = rough_surface_integrals(H * s - d, m, s, b.surface.asperity_density)
+    _, dp, k = rough_surface_integrals(H * s, m, s, b.surface.asperity_density)
+    fd = -(p_hi - p_lo) / (2 * d)
+    np.testing.assert_allclose(k, fd, rtol=FIELD_RTOL)
+    np.testing.assert_allclose(-dp, fd, rtol=1e-6)  # the exact derivative kept for Newton
+
+
+def test_quadrature_converged():
+    b = Bearing()
+    m = AsperityModel.from_bearing(b)
+    s = b.surface.roughness
+    h = np.array([-3.0, 0.0, 2.0, 5.0]) * s
+    a = rough_surface_integrals(h, m, s, b.surface.asperity_density, n_gauss=8)
+    c = rough_surface_integrals(h, m, s, b.surface.asperity_density, n_gauss=24)
+    for x, y in zip(a, c, strict=True):
+        np.testing.assert_allclose(x, y, rtol=QUADRATURE_RTOL)
+
+
+def test_table_interpolation_matches_quadrature():
+    b = Bearing()
+    t = build_contact_table(b)
+    s = b.surface.roughness
+    rng = np.random.default_rng(7)
+    h = rng.uniform(-6, 5, 50) * s
+    p, dp, k = table_eval(t, h)
+    pq, dpq, kq = rough_surface_integrals(h, AsperityModel.from_bearing(b), s, b.surface.asperity_density)
+    np.testing.assert_allclose(p, pq, rtol=TABLE_VALUE_RTOL)
+    np.testing.assert_allclose(dp, dpq, rtol=TABLE_SLOPE_RTOL)
+    np.testing.assert_allclose(k, kq, rtol=TABLE_SLOPE_RTOL)
+
+
+def test_bore_contact_stiffness_is_derivative_of_contact_load(table3_equilibrium):
+    """k_c (Eq. 16: local stiffness over the bore) vs −dW_c/dδ for a uniform approach δ."""
+    _, st = table3_equilibrium
+    pr = st.problem
+    g = pr.grid
+    dA = pr.bearing.geometry.radius * 2 * math.pi / g.n_theta * g.weights
+
+    def load(delta: float) -> float:
+        p, _, _ = table_eval(pr.table, st.h - delta)
+        return float(np.sum(p * dA))
+
+    d = 1e-4 * pr.bearing.surface.roughness
+    fd = (load(d) - load(-d)) / (2 * d)
+    assert st.contact_stiffness() == pytest.approx(fd, rel=FIELD_RTOL)
+    assert st.contact_stiffness() > 0
+
+
+def test_smooth_surface_has_no_contact():
+    from solver import Surface
+
+    t = build_contact_table(Bearing(surface=Surface(roughness=0.0)))
+    assert not t.active
+    p, dp, k = table_eval(t, np.array([-1e-6, 0.0, 1e-6]))
+    assert not np.any(p)
+    assert not np.any(dp)
+    assert not np.any(k)

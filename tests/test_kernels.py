@@ -1,0 +1,71 @@
+"""Numba kernels against their pure-NumPy twins (issue 2, test 7)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from solver import Bearing, FilmProblem, Grid, OperatingPoint, Surface, solve_equilibrium
+from solver import _film_jit as fj
+from solver import flow_factors as ff
+from solver.contact import local_film, local_film_numpy
+from solver.reynolds import assemble_numpy
+
+from .helpers import omega, short_bearing
+
+TWIN_RTOL = 1e-12  # same arithmetic in a different order: agreement to round-off
+SEED = 20261213
+
+
+def test_flow_factor_scalars_match_numpy():
+    H = np.concatenate([np.linspace(-2, 8, 401), [0.0, 3.0, 5.0, 50.0, 2000.0]])
+    for h in H:
+        v, d = fj.contact_factor(h)
+        vn, dn = ff.contact_factor(np.array(h))
+        assert (v, d) == pytest.approx((float(vn), float(dn)), rel=TWIN_RTOL, abs=1e-15)
+        assert fj.mean_gap(h) == pytest.approx(float(ff.mean_gap(np.array(h))), rel=TWIN_RTOL, abs=1e-15)
+        if h > 0:
+            v, d = fj.shear_factor(h)
+            vn, dn = ff.shear_factor(np.array(h))
+            assert (v, d) == pytest.approx((float(vn), float(dn)), rel=TWIN_RTOL, abs=1e-300)
+
+
+def _compare_assembly(bearing: Bearing, rpm: float, velocity=(0.02, -0.01), load: float = 2500.0):
+    pr = FilmProblem(bearing)
+    _, st = solve_equilibrium(bearing, OperatingPoint.from_rpm(load, rpm), problem=pr)
+    rng = np.random.default_rng(SEED)
+    p = st.p * (1.0 + 0.2 * rng.standard_normal(st.p.shape))  # off the solution, signs mixed
+    hr = pr.rigid_film(st.position)
+    h, pc, dpc, _ = local_film(pr.table, hr, p, pr.alpha, pr.htol)
+    h2, pc2, dpc2, _ = local_film_numpy(pr.table, hr, p, pr.alpha, pr.htol)
+    np.testing.assert_allclose(h, h2, rtol=TWIN_RTOL, atol=1e-18)
+    np.testing.assert_allclose(pc, pc2, rtol=TWIN_RTOL, atol=1e-9)
+    np.testing.assert_allclose(dpc, dpc2, rtol=TWIN_RTOL, atol=1e-3)
+    f = 1.0 / (1.0 - pr.alpha * dpc)
+    g = pr.grid
+    args = (p, h, pr.alpha * f, -g.cos[:, None] * f, -g.sin[:, None] * f)
+    jit = fj.assemble(*args, g.cos, g.sin, velocity[0], velocity[1], g.dx, g.dy,
+                      0.5 * omega(rpm) * bearing.geometry.radius,
+                      1.0 / (12.0 * bearing.lubricant.viscosity), pr.sigma, pr.h_floor, pr.rough, g.mirror)
+    ref = assemble_numpy(pr, *args, omega(rpm), velocity)
+    for name, a, b in zip(("R", "diag", "J", "Ge", "Gv", "src"), jit, ref, strict=True):
+        scale = np.abs(b).max()
+        assert scale > 0, name
+        np.testing.assert_allclose(a, b, rtol=0, atol=TWIN_RTOL * 10 * scale, err_msg=name)
+
+
+@pytest.mark.parametrize("grid", [Grid(48, 13), Grid(48, 12), Grid(48, 13, symmetry=False)],
+                         ids=["mirror", "full-even", "full-odd"])
+def test_assembly_rough_soft_bush(grid):
+    _compare_assembly(Bearing(grid=grid), 400.0)
+
+
+def test_assembly_smooth_rigid():
+    _compare_assembly(short_bearing(n_theta=48, n_axial=13), 400.0, load=100.0)
+
+
+def test_assembly_rough_rigid_without_grooves():
+    from solver import Bush, Grooves
+
+    _compare_assembly(Bearing(grid=Grid(40, 11), grooves=Grooves(count=0), bush=Bush(deformation="rigid"),
+                              surface=Surface(roughness=2e-6)), 100.0)

@@ -1,0 +1,86 @@
+"""Short-bearing (Ocvirk) limit, MODEL.md §12 (Friswell et al., Dynamics of Rotating Machines, 2010).
+
+Smooth, rigid, ungrooved bearing with L/D = 1/8. The closed form is half-Sommerfeld; the solver
+uses Reynolds (Swift–Stieber) cavitation, which MODEL.md §12 puts within ~2–4 % in load and ~5 % in
+K, B at this L/D for ε = 0.3–0.7 (independent FDM).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from solver import FilmProblem, OperatingPoint, solve_equilibrium
+
+from .helpers import omega, short_bearing
+
+LOAD_TOL = 0.05  # issue 2, test 1: load capacity within 5 %
+ATTITUDE_TOL_DEG = 2.0  # issue 2, test 1
+INVARIANT_TOL = 0.10  # issue 2, test 1: trace and determinant of K and B within 10 %
+RPM = 400.0
+
+
+def ocvirk(eps: float, R: float, L: float, C: float, eta: float, w: float):
+    """Load [N], attitude [deg], dimensionless K = kC/W and B = bCω/W (MODEL.md §12)."""
+    a = math.pi**2 * (1 - eps**2) + 16 * eps**2
+    h0 = 1 / a**1.5
+    s = math.sqrt(1 - eps**2)
+    W = eta * w * R * L**3 * eps * math.sqrt(a) / (4 * C**2 * (1 - eps**2) ** 2)
+    att = math.degrees(math.atan(math.pi * s / (4 * eps)))
+    pi2 = math.pi**2
+    K = np.array([
+        [4 * h0 * (pi2 * (2 - eps**2) + 16 * eps**2),
+         h0 * math.pi * (pi2 * (1 - eps**2) ** 2 - 16 * eps**4) / (eps * s)],
+        [-h0 * math.pi * (pi2 * (1 - eps**2) * (1 + 2 * eps**2) + 32 * eps**2 * (1 + eps**2)) / (eps * s),
+         4 * h0 * (pi2 * (1 + 2 * eps**2) + 32 * eps**2 * (1 + eps**2) / (1 - eps**2))],
+    ])
+    bxy = -8 * h0 * (pi2 * (1 + 2 * eps**2) - 16 * eps**2)
+    B = np.array([
+        [2 * math.pi * h0 * s * (pi2 * (1 + 2 * eps**2) - 16 * eps**2) / eps, bxy],
+        [bxy, 2 * math.pi * h0 * (pi2 * (1 - eps**2) ** 2 + 48 * eps**2) / (eps * s)],
+    ])
+    return W, att, K, B
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return FilmProblem(short_bearing())
+
+
+@pytest.mark.parametrize("eps", [0.3, 0.5, 0.7])
+def test_load_attitude_and_coefficients(problem, eps):
+    b = problem.bearing
+    g = b.geometry
+    w = omega(RPM)
+    st = problem.solve(np.array([eps * g.clearance, 0.0]), w)
+    assert st.success
+    W = float(np.linalg.norm(st.film_force))
+    W_ref, att_ref, K_ref, B_ref = ocvirk(eps, g.radius, g.length, g.clearance, b.lubricant.viscosity, w)
+    assert W == pytest.approx(W_ref, rel=LOAD_TOL)
+    # attitude: angle from the load direction (−F) to the displacement (+ξ here)
+    load_dir = -st.film_force / W
+    att = math.degrees(math.atan2(-load_dir[1], load_dir[0]))
+    assert att == pytest.approx(att_ref, abs=ATTITUDE_TOL_DEG)
+    k, bb = st.coefficients()
+    K = k * g.clearance / W
+    B = bb * g.clearance * w / W
+    assert np.trace(K) == pytest.approx(np.trace(K_ref), rel=INVARIANT_TOL)
+    assert np.linalg.det(K) == pytest.approx(np.linalg.det(K_ref), rel=INVARIANT_TOL)
+    assert np.trace(B) == pytest.approx(np.trace(B_ref), rel=INVARIANT_TOL)
+    assert np.linalg.det(B) == pytest.approx(np.linalg.det(B_ref), rel=INVARIANT_TOL)
+
+
+def test_equilibrium_finds_the_ocvirk_eccentricity(problem):
+    """Inverse problem: given the Ocvirk load at ε = 0.5, the equilibrium lands near ε = 0.5."""
+    b = problem.bearing
+    g = b.geometry
+    w = omega(RPM)
+    W_ref, att_ref, _, _ = ocvirk(0.5, g.radius, g.length, g.clearance, b.lubricant.viscosity, w)
+    eq, _ = solve_equilibrium(b, OperatingPoint(W_ref, w), problem=problem)
+    assert eq.success
+    assert eq.regime == "hydrodynamic"  # smooth surface: no contact at all
+    # load within 5 % ⇒ ε within a few per cent (dW/dε ~ W/ε(1−ε²) at ε = 0.5)
+    assert eq.eccentricity == pytest.approx(0.5, rel=0.05)
+    assert math.degrees(eq.attitude) == pytest.approx(att_ref, abs=ATTITUDE_TOL_DEG)

@@ -1,0 +1,158 @@
+"""Film solve: complementarity, invariants of MODEL.md §2, convergence data (issue 2, tests 3, 6)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from solver import (
+    Bearing,
+    FilmProblem,
+    Grid,
+    OperatingPoint,
+    ReynoldsConvergenceError,
+    solve_equilibrium,
+    solve_film,
+)
+from solver.reynolds import assemble_numpy
+
+from .helpers import TABLE3_LOAD, TABLE3_RPM, omega, short_bearing
+
+RESIDUAL_TOL = 1e-6  # MODEL.md §1: Reynolds tolerance (relative to the source terms)
+FORCE_TOL = 1e-4  # MODEL.md §1: force balance, relative to W
+# A half-cell shift of the grid re-samples the groove edges (a 10.5° groove spans 4.7 cells):
+# a discretisation-size change. Measured: ε 0.3 %, φ 0.66° (the journal centre moves 1.1 % of C),
+# k_ξξ 1 %.
+GRID_SHIFT_RTOL = 0.01
+GRID_SHIFT_POSITION_TOL = 0.02  # of C
+GRID_SHIFT_K_RTOL = 0.03
+PSOR_RTOL = 1e-6  # projected SOR run to 1e-12 vs the active-set Newton
+
+
+def _residual(st):
+    """Discrete Reynolds residual at the solution, from the NumPy twin of the assembly."""
+    pr = st.problem
+    g = pr.grid
+    f = st.factor
+    R, diag, *_ , src = assemble_numpy(pr, st.p, st.h, pr.alpha * f, -g.cos[:, None] * f,
+                                       -g.sin[:, None] * f, st.speed, st.velocity)
+    return R, diag, src
+
+
+def test_complementarity_at_table3_point(table3_equilibrium):
+    _, st = table3_equilibrium
+    nu = st.problem.grid.unknown_rows
+    p = st.p[:, 1:1 + nu]
+    R, _, src = _residual(st)
+    scale = src.max()
+    assert np.all(st.p >= 0.0)
+    full = p > 0
+    assert full.any()
+    assert (~full).any()  # the film ruptures somewhere
+    assert np.abs(R[full]).max() <= RESIDUAL_TOL * scale
+    # ruptured nodes: the film cannot fill, the net outflow is non-negative
+    assert R[~full].min() >= -RESIDUAL_TOL * scale
+
+
+def test_psor_agrees_with_active_set_newton():
+    """Independent complementarity solver (projected SOR) on a coarse rigid smooth bearing."""
+    b = short_bearing(n_theta=24, n_axial=7)
+    pr = FilmProblem(b)
+    w = omega(1000.0)
+    e = np.array([0.6e-4, 0.2e-4])
+    st = pr.solve(e, w)
+    assert st.success
+    g = pr.grid
+    nt, nu = g.n_theta, g.unknown_rows
+    zero = np.zeros((nt, g.rows))
+    h = pr.rigid_film(e)
+    R0, _, J, *_ = assemble_numpy(pr, zero, h, zero, zero, zero, w)
+    # rigid: R(p) = A p + R0 with A from the five-point J (constant)
+    idx = lambda i, j: (i % nt) * nu + j  # noqa: E731
+    A = np.zeros((nt * nu, nt * nu))
+    for i in range(nt):
+        for j in range(nu):
+            r = idx(i, j)
+            A[r, r] += J[i, j, 0]
+            A[r, idx(i + 1, j)] += J[i, j, 1]
+            A[r, idx(i - 1, j)] += J[i, j, 2]
+            if j + 1 < nu:
+                A[r, idx(i, j + 1)] += J[i, j, 3]
+            elif g.mirror:
+                pass  # mirrored north already folded into S by the assembly
+            if j > 0:
+                A[r, idx(i, j - 1)] += J[i, j, 4]
+    b_vec = -R0.ravel()
+    x = np.zeros(nt * nu)
+    for _ in range(20000):
+        x_old = x.copy()
+        for r in range(nt * nu):
+            x[r] = max(0.0, x[r] + 1.6 * (b_vec[r] - A[r] @ x) / A[r, r])
+        if np.abs(x - x_old).max() <= 1e-13 * np.abs(x).max():
+            break
+    np.testing.assert_allclose(st.p[:, 1:1 + nu].ravel(), x, rtol=0, atol=PSOR_RTOL * x.max())
+
+
+def test_zero_speed_gives_zero_film_force(default_bearing, default_problem):
+    sol = solve_film(default_bearing, [0.8e-4, 0.1e-4], 0.0, problem=default_problem)
+    assert sol.success
+    assert not np.any(sol.p_h)
+    np.testing.assert_array_equal(sol.film_force, 0.0)
+
+
+def test_equilibrium_forces_oppose_load(table3_equilibrium):
+    eq, _ = table3_equilibrium
+    total = eq.film.film_force + eq.film.contact_force
+    np.testing.assert_allclose(total, [-TABLE3_LOAD, 0.0], rtol=0, atol=FORCE_TOL * TABLE3_LOAD)
+    assert eq.film.film_force[0] < 0  # the film pushes the journal up, against W
+    assert eq.success
+    assert eq.residual <= FORCE_TOL
+
+
+def test_reversed_rotation_mirrors_attitude(default_bearing, default_problem, table3_equilibrium):
+    eq, _ = table3_equilibrium
+    rev, _ = solve_equilibrium(default_bearing, OperatingPoint.from_rpm(TABLE3_LOAD, -TABLE3_RPM),
+                               problem=default_problem)
+    assert eq.attitude > 0
+    assert rev.attitude == pytest.approx(-eq.attitude, abs=1e-6)
+    assert rev.eccentricity == pytest.approx(eq.eccentricity, rel=1e-6)
+
+
+def test_result_independent_of_grid_start_angle(table3_equilibrium):
+    eq, st = table3_equilibrium
+    half_cell = math.pi / Grid().n_theta
+    b = Bearing(grid=Grid(theta_start=half_cell))
+    pr = FilmProblem(b)
+    eq2, st2 = solve_equilibrium(b, OperatingPoint.from_rpm(TABLE3_LOAD, TABLE3_RPM), problem=pr)
+    assert eq2.eccentricity == pytest.approx(eq.eccentricity, rel=GRID_SHIFT_RTOL)
+    C = b.geometry.clearance
+    assert np.linalg.norm(eq2.position - eq.position) <= GRID_SHIFT_POSITION_TOL * C
+    k1, _ = st.coefficients()
+    k2, _ = st2.coefficients()
+    assert k2[0, 0] == pytest.approx(k1[0, 0], rel=GRID_SHIFT_K_RTOL)
+
+
+def test_mid_plane_symmetry_is_exact():
+    """Half-width solve (odd n_axial) equals the full-width solve of the same grid."""
+    op = OperatingPoint.from_rpm(TABLE3_LOAD, TABLE3_RPM)
+    half = Bearing(grid=Grid(64, 21))
+    full = Bearing(grid=Grid(64, 21, symmetry=False))
+    e1, s1 = solve_equilibrium(half, op)
+    e2, s2 = solve_equilibrium(full, op)
+    np.testing.assert_allclose(e1.film.p_h, e2.film.p_h, rtol=0, atol=1e-7 * e2.film.p_h.max())
+    np.testing.assert_allclose(s1.coefficients()[0], s2.coefficients()[0], rtol=1e-6)
+
+
+def test_unconverged_solve_is_flagged_and_raised(default_bearing, default_problem):
+    st = default_problem.solve([0.9e-4, 0.1e-4], omega(400.0), max_iterations=1)
+    assert not st.success
+    assert st.iterations == 1
+    assert st.residual > RESIDUAL_TOL
+    tight = Bearing(tolerances=default_bearing.tolerances.__class__(max_reynolds_iterations=1))
+    with pytest.raises(ReynoldsConvergenceError) as info:
+        solve_film(tight, [0.9e-4, 0.1e-4], omega(400.0))
+    assert info.value.iterations == 1
+    assert info.value.reached is not None
+    assert not info.value.reached.success
