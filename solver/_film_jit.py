@@ -5,11 +5,14 @@ Pure-NumPy twins: ``solver.flow_factors`` (the scalar factors) and
 
 Discrete equation at an interior node (i, j), finite volumes on faces, x = R_B θ::
 
-    R = [g_e (p − p_E) + g_w (p − p_W)] / Δx² + [g_n (p − p_N) + g_s (p − p_S)] / Δy²
-        + (ω R_B / 2) (c_E − c_W) / (2 Δx) + φ_c ∂h/∂t
+    R = [G_e (p − p_E) + G_w (p − p_W)] / Δx² + [g_n (p − p_N) + g_s (p − p_S)] / Δy²
+        + (ω R_B / 2) (c_e − c_w) / Δx + φ_c ∂h/∂t
 
-with g = φ_p h³ / (12 η) on faces (h the mean of the two nodes) and the Couette content
-c(h) = h̄_T(h) + σ φ_s(H). ``R`` is the net outflow of the node's cell (per area): R = 0 where
+with the Couette content c(h) = h̄_T(h) + σ φ_s(H) and g = φ_p h³ / (12 η). Circumferential
+faces join two half-cells in series (see :func:`series_face`: harmonic conductance G and a
+conductance-weighted face content c_e), which is exact for a step in the gap at the face —
+the groove edges; axial faces use g at the mean gap of the two nodes.
+``R`` is the net outflow of the node's cell (per area): R = 0 where
 the film is full (p > 0), R ≥ 0 where it has ruptured (p = 0), the Swift–Stieber
 complementarity of Eq. 4.
 """
@@ -89,6 +92,27 @@ def face_conductance(h, h_floor, sigma, inv12eta, rough):
 
 
 @njit(cache=True)
+def series_face(gl, gr, dgl, dgr, cl, cr, dcl, dcr):
+    """Circumferential face between two half-cells in series (a Rayleigh step at the face).
+
+    Flux continuity through the half-cells of gaps h_l and h_r gives the face conductance
+    G = 2 g_l g_r / (g_l + g_r) and Couette content c_f = (g_r c_l + g_l c_r)/(g_l + g_r): a
+    smooth film reduces to the central scheme, and at a groove edge the land's gap governs the
+    flux instead of the groove's (no half-cell smearing of the 2 mm groove into the land).
+
+    Returns G, dG/dh_l, dG/dh_r, c_f, dc_f/dh_l, dc_f/dh_r.
+    """
+    s = gl + gr
+    G = 2.0 * gl * gr / s
+    dG_l = 2.0 * gr * gr / (s * s) * dgl
+    dG_r = 2.0 * gl * gl / (s * s) * dgr
+    cf = (gr * cl + gl * cr) / s
+    dcf_l = gr / s * dcl + gr * (cr - cl) / (s * s) * dgl
+    dcf_r = gl / s * dcr + gl * (cl - cr) / (s * s) * dgr
+    return G, dG_l, dG_r, cf, dcf_l, dcf_r
+
+
+@njit(cache=True)
 def node_content(h, h_floor, sigma, rough):
     """Couette content c(h), dc/dh, φ_c and dφ_c/dh at a node.
 
@@ -159,17 +183,25 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
     dc = np.empty((nt, rows))
     phic = np.empty((nt, rows))
     dphic = np.empty((nt, rows))
+    gn = np.empty((nt, rows))  # nodal conductance
+    dgn = np.empty((nt, rows))
     for i in range(nt):
         for j in range(rows):
             c[i, j], dc[i, j], phic[i, j], dphic[i, j] = node_content(h[i, j], h_floor, sigma, rough)
-    gt = np.empty((nt, rows))  # face (i, i+1)
-    dgt = np.empty((nt, rows))
+            gn[i, j], dgn[i, j] = face_conductance(h[i, j], h_floor, sigma, inv12eta, rough)
+    # circumferential faces (i, i+1): series half-cells
+    gt = np.empty((nt, rows))
+    gt_l = np.empty((nt, rows))
+    gt_r = np.empty((nt, rows))
+    cf = np.empty((nt, rows))
+    cf_l = np.empty((nt, rows))
+    cf_r = np.empty((nt, rows))
     for i in range(nt):
         ie = (i + 1) % nt
         for j in range(rows):
-            gt[i, j], dgt[i, j] = face_conductance(0.5 * (h[i, j] + h[ie, j]), h_floor, sigma,
-                                                   inv12eta, rough)
-    gy = np.empty((nt, rows - 1))  # face (j, j+1)
+            gt[i, j], gt_l[i, j], gt_r[i, j], cf[i, j], cf_l[i, j], cf_r[i, j] = series_face(
+                gn[i, j], gn[ie, j], dgn[i, j], dgn[ie, j], c[i, j], c[ie, j], dc[i, j], dc[ie, j])
+    gy = np.empty((nt, rows - 1))  # axial faces (j, j+1): gap averaged (smooth along y)
     dgy = np.empty((nt, rows - 1))
     for i in range(nt):
         for j in range(rows - 1):
@@ -183,43 +215,37 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
     src = np.zeros((nt, nu))
     ax = 1.0 / (dx * dx)
     ay = 1.0 / (dy * dy)
-    cx = u_half / (2.0 * dx)
+    cu = u_half / dx
     for i in range(nt):
         ie = (i + 1) % nt
         iw = (i - 1) % nt
         for jj in range(nu):
             j = jj + 1
             pij = p[i, j]
-            r = 0.0
-            d0 = 0.0
-            dE = 0.0
+            # east face (this node on its left): G (p − p_E)/Δx² + (U/2) c_f/Δx
+            dp = pij - p[ie, j]
+            a_self = gt_l[i, j] * dp * ax + cu * cf_l[i, j]
+            a_nb = gt_r[i, j] * dp * ax + cu * cf_r[i, j]
+            r = gt[i, j] * dp * ax + cu * cf[i, j]
+            sc = gt[i, j] * ax
+            d0 = gt[i, j] * ax + a_self * dhdp[i, j]
+            dE = -gt[i, j] * ax + a_nb * dhdp[ie, j]
             dW = 0.0
             dN = 0.0
             dS = 0.0
-            gex = 0.0
-            gek = 0.0
-            sc = 0.0
-            # faces: (conductance, derivative, neighbour, scale, slot)
-            # east
-            g = gt[i, j]
-            dg = dgt[i, j]
-            dp = pij - p[ie, j]
-            r += g * dp * ax
-            sc += g * ax
-            d0 += g * ax + 0.5 * dg * dhdp[i, j] * dp * ax
-            dE += -g * ax + 0.5 * dg * dhdp[ie, j] * dp * ax
-            gex += 0.5 * dg * (dhdex[i, j] + dhdex[ie, j]) * dp * ax
-            gek += 0.5 * dg * (dhdek[i, j] + dhdek[ie, j]) * dp * ax
-            # west
-            g = gt[iw, j]
-            dg = dgt[iw, j]
+            gex = a_self * dhdex[i, j] + a_nb * dhdex[ie, j]
+            gek = a_self * dhdek[i, j] + a_nb * dhdek[ie, j]
+            # west face (this node on its right): G (p − p_W)/Δx² − (U/2) c_f/Δx
             dp = pij - p[iw, j]
-            r += g * dp * ax
-            sc += g * ax
-            d0 += g * ax + 0.5 * dg * dhdp[i, j] * dp * ax
-            dW += -g * ax + 0.5 * dg * dhdp[iw, j] * dp * ax
-            gex += 0.5 * dg * (dhdex[i, j] + dhdex[iw, j]) * dp * ax
-            gek += 0.5 * dg * (dhdek[i, j] + dhdek[iw, j]) * dp * ax
+            a_self = gt_r[iw, j] * dp * ax - cu * cf_r[iw, j]
+            a_nb = gt_l[iw, j] * dp * ax - cu * cf_l[iw, j]
+            r += gt[iw, j] * dp * ax - cu * cf[iw, j]
+            sc += gt[iw, j] * ax
+            d0 += gt[iw, j] * ax + a_self * dhdp[i, j]
+            dW += -gt[iw, j] * ax + a_nb * dhdp[iw, j]
+            gex += a_self * dhdex[i, j] + a_nb * dhdex[iw, j]
+            gek += a_self * dhdek[i, j] + a_nb * dhdek[iw, j]
+            cou = cu * (cf[i, j] - cf[iw, j])
             # south (j-1); on the mid-plane row the mirrored north face equals it
             fs = 2.0 if (mirror and jj == nu - 1) else 1.0
             g = gy[i, j - 1]
@@ -241,13 +267,6 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
                 dN += -g * ay + 0.5 * dg * dhdp[i, j + 1] * dp * ay
                 gex += 0.5 * dg * (dhdex[i, j] + dhdex[i, j + 1]) * dp * ay
                 gek += 0.5 * dg * (dhdek[i, j] + dhdek[i, j + 1]) * dp * ay
-            # Couette (central difference of the face fluxes)
-            cou = cx * (c[ie, j] - c[iw, j])
-            r += cou
-            dE += cx * dc[ie, j] * dhdp[ie, j]
-            dW -= cx * dc[iw, j] * dhdp[iw, j]
-            gex += cx * (dc[ie, j] * dhdex[ie, j] - dc[iw, j] * dhdex[iw, j])
-            gek += cx * (dc[ie, j] * dhdek[ie, j] - dc[iw, j] * dhdek[iw, j])
             # squeeze: φ_c ∂h/∂t with ∂h/∂t = −(v_ξ cos θ + v_κ sin θ)
             hd = -(vx * cosv[i] + vk * sinv[i])
             r += phic[i, j] * hd

@@ -373,16 +373,45 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
         c, dc, phic, dphic = h, np.ones_like(h), np.ones_like(h), np.zeros_like(h)
     E = lambda a: np.roll(a, -1, axis=0)  # noqa: E731  east neighbour (i+1)
     W = lambda a: np.roll(a, 1, axis=0)  # noqa: E731  west neighbour (i-1)
-    gt, dgt = cond(0.5 * (h + E(h)))
+    gn, dgn = cond(h)
+    gE, dgE, cE, dcE = E(gn), E(dgn), E(c), E(dc)
+    ssum = gn + gE
+    G = 2 * gn * gE / ssum  # face (i, i+1), series half-cells
+    G_l = 2 * gE**2 / ssum**2 * dgn
+    G_r = 2 * gn**2 / ssum**2 * dgE
+    cf = (gE * c + gn * cE) / ssum
+    cf_l = gE / ssum * dc + gE * (cE - c) / ssum**2 * dgn
+    cf_r = gn / ssum * dcE + gn * (c - cE) / ssum**2 * dgE
     gy, dgy = cond(0.5 * (h[:, :-1] + h[:, 1:]))
     ax, ay = 1 / g.dx**2, 1 / g.dy**2
-    cx = 0.5 * speed * problem.bearing.geometry.radius / (2 * g.dx)
+    cu = 0.5 * speed * problem.bearing.geometry.radius / g.dx
     u = slice(1, 1 + nu)
     P = p[:, u]
-    R = np.zeros((nt, nu))
     J = np.zeros((nt, nu, 5))
     Ge = np.zeros((nt, nu, 2))
-    diag = np.zeros((nt, nu))
+    dex = np.stack([dhdex, dhdek])[:, :, u]
+    # east face: this node is the face's left node
+    dp = P - E(p)[:, u]
+    a_self = G_l[:, u] * dp * ax + cu * cf_l[:, u]
+    a_nb = G_r[:, u] * dp * ax + cu * cf_r[:, u]
+    R = G[:, u] * dp * ax + cu * cf[:, u]
+    diag = G[:, u] * ax
+    J[..., 0] = G[:, u] * ax + a_self * dhdp[:, u]
+    J[..., 1] = -G[:, u] * ax + a_nb * E(dhdp)[:, u]
+    for k in range(2):
+        Ge[..., k] = a_self * dex[k] + a_nb * E(dex[k])
+    # west face: face (i-1, i), this node is its right node
+    Gw, Gw_l, Gw_r, cw, cw_l, cw_r = (W(a)[:, u] for a in (G, G_l, G_r, cf, cf_l, cf_r))
+    dp = P - W(p)[:, u]
+    a_self = Gw_r * dp * ax - cu * cw_r
+    a_nb = Gw_l * dp * ax - cu * cw_l
+    R = R + Gw * dp * ax - cu * cw
+    diag = diag + Gw * ax
+    J[..., 0] += Gw * ax + a_self * dhdp[:, u]
+    J[..., 2] = -Gw * ax + a_nb * W(dhdp)[:, u]
+    for k in range(2):
+        Ge[..., k] += a_self * dex[k] + a_nb * W(dex[k])
+    cou = cu * (cf[:, u] - cw)
     dex = np.stack([dhdex, dhdek])
 
     def face(gf, dgf, pn, dhdp_n, dex_n, slot, scale_a):
@@ -396,8 +425,6 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
         for k in range(2):
             Ge[..., k] += scale_a * 0.5 * dgf * (dex[k][:, u] + dex_n[k]) * dp
 
-    face(gt[:, u], dgt[:, u], E(p)[:, u], E(dhdp)[:, u], [E(d)[:, u] for d in dex], 1, ax)
-    face(W(gt)[:, u], W(dgt)[:, u], W(p)[:, u], W(dhdp)[:, u], [W(d)[:, u] for d in dex], 2, ax)
     fs = np.ones(nu)
     if g.mirror:
         fs[-1] = 2.0
@@ -414,12 +441,6 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     J[:, :n_n, 3] += ay * (-gN + 0.5 * dgN * dhdp[:, 2:2 + n_n] * dp)
     for k in range(2):
         Ge[:, :n_n, k] += ay * 0.5 * dgN * (dex[k][:, 1:1 + n_n] + dex[k][:, 2:2 + n_n]) * dp
-    cou = cx * (E(c) - W(c))[:, u]
-    R = R + cou
-    J[..., 1] += cx * (E(dc) * E(dhdp))[:, u]
-    J[..., 2] -= cx * (W(dc) * W(dhdp))[:, u]
-    for k in range(2):
-        Ge[..., k] += cx * (E(dc) * E(dex[k]) - W(dc) * W(dex[k]))[:, u]
     vx, vk = velocity
     hd = -(vx * g.cos + vk * g.sin)[:, None]
     R = R + phic[:, u] * hd

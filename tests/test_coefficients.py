@@ -1,0 +1,57 @@
+"""Water-film coefficients: linearised fast path vs finite differences of the full solve
+(issue 2, test 4; MODEL.md §5)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from solver import Bearing, FilmProblem, OperatingPoint, film_coefficients, solve_equilibrium
+
+FD_RTOL = 0.02  # MODEL.md §5: both methods agree within 2 % on the reference cases
+
+
+def _max_rel(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest deviation relative to the largest entry of the matrix (cross terms can be ~0)."""
+    return float(np.abs(a - b).max() / np.abs(b).max())
+
+
+def test_table3_point(table3_equilibrium):
+    _, st = table3_equilibrium
+    lin = film_coefficients(st, "linear")
+    fd = film_coefficients(st, "fd")
+    assert lin.method == "linear"
+    assert fd.method == "fd"
+    np.testing.assert_allclose(lin.k, fd.k, rtol=FD_RTOL)
+    np.testing.assert_allclose(lin.b, fd.b, rtol=FD_RTOL)
+
+
+@pytest.mark.parametrize(("load", "rpm"), [(500.0, 1000.0), (2000.0, 100.0)])
+def test_hydrodynamic_and_mixed_points(load, rpm):
+    b = Bearing()
+    _, st = solve_equilibrium(b, OperatingPoint.from_rpm(load, rpm), problem=FilmProblem(b))
+    lin = film_coefficients(st, "linear")
+    fd = film_coefficients(st, "fd")
+    assert _max_rel(lin.k, fd.k) < FD_RTOL
+    assert _max_rel(lin.b, fd.b) < FD_RTOL
+
+
+def test_heavy_mixed_point_converges_with_step():
+    """At 8000 N, 100 r/min (52 % of W on the asperities) the film is strongly nonlinear:
+    MODEL.md's step (1e-3) misses b_κξ by ~19 %; the difference falls with the step, as a
+    truncation error must, and is within 2 % at 1e-4."""
+    b = Bearing()
+    _, st = solve_equilibrium(b, OperatingPoint.from_rpm(8000.0, 100.0), problem=FilmProblem(b))
+    lin = film_coefficients(st, "linear")
+    coarse = film_coefficients(st, "fd", step=1e-3)
+    fine = film_coefficients(st, "fd", step=1e-4)
+    assert _max_rel(lin.b, fine.b) < _max_rel(lin.b, coarse.b)
+    assert _max_rel(lin.k, fine.k) < FD_RTOL
+    assert _max_rel(lin.b, fine.b) < FD_RTOL
+
+
+def test_bad_method_is_rejected(table3_equilibrium):
+    from solver import InputError
+
+    with pytest.raises(InputError, match="method"):
+        film_coefficients(table3_equilibrium[1], "spline")

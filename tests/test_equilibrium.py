@@ -1,0 +1,104 @@
+"""Equilibrium over the operating range, warm starts, regimes, bad input (issue 2)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from solver import (
+    Bearing,
+    EquilibriumConvergenceError,
+    InputError,
+    OperatingPoint,
+    Tolerances,
+    solve_equilibrium,
+    solve_point,
+)
+
+FORCE_TOL = 1e-4  # MODEL.md §1
+
+
+@pytest.mark.parametrize(("load", "rpm"), [(500.0, 2000.0), (8000.0, 2000.0), (500.0, 10.0),
+                                           (8000.0, 10.0), (4050.0, 400.0)])
+def test_range_of_the_issue_converges(default_problem, load, rpm):
+    """W = 500–8,000 N at n = 10–2,000 r/min on the default bearing (issue 2)."""
+    eq, _ = solve_equilibrium(default_problem.bearing, OperatingPoint.from_rpm(load, rpm),
+                              problem=default_problem)
+    assert eq.success
+    assert eq.residual <= FORCE_TOL
+    assert eq.film.success
+    assert eq.film.residual <= default_problem.bearing.tolerances.reynolds
+
+
+def test_regimes_follow_speed(default_problem):
+    """Light load at high speed is hydrodynamic; at zero speed the asperities carry W."""
+    b = default_problem.bearing
+    fast, _ = solve_equilibrium(b, OperatingPoint.from_rpm(500.0, 2000.0), problem=default_problem)
+    slow, _ = solve_equilibrium(b, OperatingPoint.from_rpm(2000.0, 0.0), problem=default_problem)
+    assert fast.regime == "hydrodynamic"
+    assert fast.eccentricity < 1.0
+    assert slow.regime == "boundary"
+    assert slow.contact_load == pytest.approx(2000.0, rel=FORCE_TOL)
+    assert slow.eccentricity > 1.0  # the bush deforms under the contact
+    assert slow.h_min < slow.film.h.max()
+
+
+def test_contact_share_falls_with_speed(default_problem):
+    b = default_problem.bearing
+    fractions = [solve_equilibrium(b, OperatingPoint.from_rpm(4050.0, n), problem=default_problem)[0]
+                 .contact_fraction for n in (10.0, 100.0, 400.0, 2000.0)]
+    assert all(a > b for a, b in itertools.pairwise(fractions))
+
+
+def test_warm_start_needs_fewer_iterations(default_problem):
+    b = default_problem.bearing
+    cold = solve_point(b, OperatingPoint.from_rpm(2500.0, 400.0), problem=default_problem)
+    warm = solve_point(b, OperatingPoint.from_rpm(2600.0, 400.0), guess=cold, problem=default_problem)
+    fresh = solve_point(b, OperatingPoint.from_rpm(2600.0, 400.0), problem=default_problem)
+    assert warm.equilibrium.reynolds_iterations < fresh.equilibrium.reynolds_iterations
+    assert warm.equilibrium.eccentricity == pytest.approx(fresh.equilibrium.eccentricity, rel=1e-4)
+
+
+def test_point_result_fields(default_problem):
+    r = solve_point(default_problem.bearing, OperatingPoint.from_rpm(2500.0, 400.0), problem=default_problem)
+    e = r.equilibrium
+    assert r.success
+    assert e.film.h.shape == (160, 41)
+    assert e.film.p_h.shape == e.film.p_c.shape == e.film.h.shape
+    assert math.isclose(e.h_min, float(e.film.h.min()))
+    assert e.max_contact_pressure == pytest.approx(float(e.film.p_c.max()))
+    assert r.coefficients.k.shape == (2, 2)
+    assert r.contact_stiffness > 0
+    assert r.seconds > 0
+    assert e.iterations >= 1
+    assert e.reynolds_iterations >= e.iterations
+
+
+def test_failure_raises_typed_error_with_what_it_reached():
+    b = Bearing(tolerances=Tolerances(max_equilibrium_iterations=1))
+    with pytest.raises(EquilibriumConvergenceError) as info:
+        solve_equilibrium(b, OperatingPoint.from_rpm(2500.0, 400.0))
+    reached = info.value.reached
+    assert reached is not None
+    assert not reached.success
+    assert reached.residual == pytest.approx(info.value.residual)
+    assert reached.residual > FORCE_TOL
+
+
+@pytest.mark.parametrize(("load", "speed", "name"), [(-1.0, 10.0, "load"), (float("nan"), 10.0, "load"),
+                                                     (100.0, float("nan"), "speed"), (0.0, 1.0, "load")])
+def test_bad_operating_point(load, speed, name):
+    with pytest.raises(InputError) as info:
+        OperatingPoint(load, speed)
+    assert info.value.name == name
+    assert name in str(info.value)
+
+
+def test_inputs_are_not_mutated(default_problem):
+    x = np.array([0.5e-4, 0.1e-4])
+    keep = x.copy()
+    default_problem.solve(x, 40.0)
+    np.testing.assert_array_equal(x, keep)
