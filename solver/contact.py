@@ -28,6 +28,7 @@ k(h) of Eq. 18 (for the reported contact stiffness k_c) separately.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -244,7 +245,10 @@ def rough_surface_integrals(h: np.ndarray, m: AsperityModel, sigma_s: float, den
 
 
 def build_contact_table(bearing: Bearing, n: int = N_TABLE) -> ContactTable:
-    """Tabulate the rough-surface contact of a configuration.
+    """Tabulate the rough-surface contact of a configuration (cached per material set).
+
+    The table depends only on the surface, bush, journal and KE settings, so sweeps over load,
+    speed or geometry share one; its arrays are read-only.
 
     Parameters
     ----------
@@ -259,6 +263,12 @@ def build_contact_table(bearing: Bearing, n: int = N_TABLE) -> ContactTable:
     """
     if n < 16:
         raise InputError("n", n, "at least 16 table nodes")
+    return _table(bearing.surface, bearing.bush, bearing.journal, bearing.contact, n)
+
+
+@functools.lru_cache(maxsize=32)
+def _table(surface, bush, journal, contact, n: int) -> ContactTable:
+    bearing = Bearing(surface=surface, bush=bush, journal=journal, contact=contact)
     s = bearing.surface
     if s.smooth or s.asperity_density == 0.0:
         z = np.zeros(2)
@@ -271,6 +281,8 @@ def build_contact_table(bearing: Bearing, n: int = N_TABLE) -> ContactTable:
     p[-1] = 0.0
     dp[-1] = 0.0
     k[-1] = 0.0
+    for a in (p, dp, k):
+        a.flags.writeable = False
     return ContactTable(float(h[0]), float(h[1] - h[0]), p, dp, k, active=True)
 
 

@@ -68,6 +68,7 @@ class FilmState:
     residual: float
     success: bool
     _lu: object = None
+    _lu_last_step: object = None  # LU of the last Newton step's matrix (same ruptured set)
 
     # ---- integrals -------------------------------------------------------------------------
     def _integrate(self, field: np.ndarray) -> np.ndarray:
@@ -88,12 +89,14 @@ class FilmState:
         return self._integrate(self.pc)
 
     # ---- linearisation -----------------------------------------------------------------------
-    def _solve_linear(self, rhs: np.ndarray) -> np.ndarray:
+    def _solve_linear(self, rhs: np.ndarray, approximate: bool = False) -> np.ndarray:
+        if approximate and self._lu is None and self._lu_last_step is not None:
+            return self._lu_last_step.solve(rhs)
         if self._lu is None:
             self._lu = spla.splu(self.jac, permc_spec="MMD_AT_PLUS_A")
         return self._lu.solve(rhs)
 
-    def sensitivities(self) -> tuple[np.ndarray, np.ndarray]:
+    def sensitivities(self, approximate: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """∂p/∂(e_ξ, e_κ) [Pa/m] and ∂p/∂(v_ξ, v_κ) [Pa·s/m], each (2, n_theta, rows).
 
         From the linearised film equation at the solution with the ruptured set held (Eq. 5–7:
@@ -101,7 +104,7 @@ class FilmState:
         """
         pr = self.problem
         nt, rows, nu = pr.grid.n_theta, pr.grid.rows, pr.grid.unknown_rows
-        sol = -self._solve_linear(np.column_stack([self.ge, self.gv]))
+        sol = -self._solve_linear(np.column_stack([self.ge, self.gv]), approximate)
         out = np.zeros((4, nt, rows))
         out[:, :, 1:1 + nu] = sol.T.reshape(4, nt, nu)
         return out[:2], out[2:]
@@ -114,9 +117,14 @@ class FilmState:
         return k, b
 
     def force_jacobian(self) -> np.ndarray:
-        """d(F_film + F_contact)/d(e_ξ, e_κ) at fixed velocity [N/m], 2×2."""
+        """d(F_film + F_contact)/d(e_ξ, e_κ) at fixed velocity [N/m], 2×2.
+
+        For the Newton search on the journal position only: it may use the factorisation of the
+        film solve's last Newton step (the matrix one quadratically small step earlier, same
+        ruptured set) instead of a new one. The coefficients always use the exact matrix.
+        """
         pr = self.problem
-        dpe, _ = self.sensitivities()
+        dpe, _ = self.sensitivities(approximate=True)
         cols = []
         for j, n in enumerate((pr.grid.cos, pr.grid.sin)):
             dh = self.factor * (-n[:, None] + pr.alpha * dpe[j])
@@ -252,6 +260,7 @@ class FilmProblem:
         if p0 is not None:
             p[:, 1:1 + nu] = np.asarray(p0)[:, 1:1 + nu]
         best = None
+        lu = lu_cav = None
         step = 1.0
         p_prev = delta = None
         merit_prev = math.inf
@@ -281,9 +290,11 @@ class FilmProblem:
                 it += 1
                 continue
             try:
-                delta_u = -spla.splu(self._csc(J), permc_spec="MMD_AT_PLUS_A").solve(phi.ravel())
+                lu = spla.splu(self._csc(J), permc_spec="MMD_AT_PLUS_A")
             except RuntimeError:  # singular Jacobian: report the iterate as unconverged
                 break
+            lu_cav = cav
+            delta_u = -lu.solve(phi.ravel())
             if not np.all(np.isfinite(delta_u)):
                 break
             delta = np.zeros_like(p)
@@ -310,6 +321,7 @@ class FilmProblem:
             problem=self, position=e, speed=float(speed), velocity=vel, p=p_out, h=h, pc=pc,
             dpc=dpc, factor=factor, jac=self._csc(J), ge=Ge.reshape(nt * nu, 2),
             gv=Gv.reshape(nt * nu, 2), cavitated=cav, iterations=it, residual=res, success=success,
+            _lu_last_step=lu if success and lu_cav is not None and np.array_equal(lu_cav, cav) else None,
         )
 
 
