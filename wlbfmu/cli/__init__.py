@@ -67,3 +67,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(exc, EXIT_INPUT)
     except ConvergenceError as exc:
         return _fail(exc, EXIT_CONVERGENCE)
+    except BrokenPipeError:
+        # The reader went away (e.g. `wlbfmu config | head`): stop quietly, and point stdout at
+        # devnull so the interpreter's final flush does not raise again.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
