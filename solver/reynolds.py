@@ -24,7 +24,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from . import flow_factors as ff
-from .contact import ContactTable, build_contact_table, local_film
+from .contact import ContactTable, build_contact_table, local_film, table_eval
 from .errors import InputError, ReynoldsConvergenceError
 from .geometry import FilmGrid, make_grid
 from .params import Bearing
@@ -136,8 +136,6 @@ class FilmState:
         pr = self.problem
         if not pr.table.active:
             return 0.0
-        from .contact import table_eval
-
         _, _, k = table_eval(pr.table, self.h)
         g = pr.grid
         return float(pr.bearing.geometry.radius * (2 * math.pi / g.n_theta) * np.sum(k @ g.weights))
@@ -152,6 +150,14 @@ class FilmState:
             iterations=self.iterations, residual=self.residual, success=self.success,
             cavitated_fraction=float(np.count_nonzero(self.cavitated)) / (g.n_theta * nu),
         )
+
+
+def _hold_ruptured(cav, diag, J, Ge, Gv) -> None:
+    """Make the ruptured rows read ``d·p = 0`` (identity rows scaled by d, no sensitivities)."""
+    J[cav] = 0.0
+    J[cav, 0] = diag[cav]
+    Ge[cav] = 0.0
+    Gv[cav] = 0.0
 
 
 class FilmProblem:
@@ -259,7 +265,6 @@ class FilmProblem:
         p = np.zeros((nt, g.rows))
         if p0 is not None:
             p[:, 1:1 + nu] = np.asarray(p0)[:, 1:1 + nu]
-        best = None
         lu = lu_cav = None
         step = 1.0
         p_prev = delta = None
@@ -272,8 +277,6 @@ class FilmProblem:
             merit = float(np.linalg.norm(phi))
             # Without a Couette or squeeze source p = 0 solves the problem exactly.
             res = float(np.abs(phi).max()) / scale if scale > 0.0 else (math.inf if np.any(p) else 0.0)
-            if best is None or res < best[0]:
-                best = (res, it)
             if res <= tol or it >= maxit:
                 break
             if p_prev is not None and merit > MERIT_GROWTH * merit_prev and step > MIN_STEP:
@@ -281,10 +284,7 @@ class FilmProblem:
                 p = p_prev + step * delta
                 it += 1
                 continue
-            J[cav] = 0.0
-            J[cav, 0] = diag[cav]
-            Ge[cav] = 0.0
-            Gv[cav] = 0.0
+            _hold_ruptured(cav, diag, J, Ge, Gv)
             if scale == 0.0:
                 p[:] = 0.0
                 it += 1
@@ -309,10 +309,7 @@ class FilmProblem:
             p_prev, merit_prev = p, merit
             p = p + step * delta
             it += 1
-        J[cav] = 0.0
-        J[cav, 0] = diag[cav]
-        Ge[cav] = 0.0
-        Gv[cav] = 0.0
+        _hold_ruptured(cav, diag, J, Ge, Gv)
         from ._contact_jit import MAX_LOCAL_ITERATIONS
 
         success = bool(res <= tol and worst <= MAX_LOCAL_ITERATIONS)
@@ -424,24 +421,19 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     for k in range(2):
         Ge[..., k] += a_self * dex[k] + a_nb * W(dex[k])
     cou = cu * (cf[:, u] - cw)
-    dex = np.stack([dhdex, dhdek])
-
-    def face(gf, dgf, pn, dhdp_n, dex_n, slot, scale_a):
-        nonlocal R, diag
-        dp = P - pn
-        R += scale_a * gf * dp
-        diag += scale_a * gf
-        J[..., 0] += scale_a * (gf + 0.5 * dgf * dhdp[:, u] * dp)
-        if slot is not None:
-            J[..., slot] += scale_a * (-gf + 0.5 * dgf * dhdp_n * dp)
-        for k in range(2):
-            Ge[..., k] += scale_a * 0.5 * dgf * (dex[k][:, u] + dex_n[k]) * dp
-
+    dexf = np.stack([dhdex, dhdek])  # on all stored rows
+    # south (j-1) for every unknown row, doubled on the mid-plane row (its mirrored north face)
     fs = np.ones(nu)
     if g.mirror:
         fs[-1] = 2.0
-    s_lo = slice(0, nu)
-    face(gy[:, s_lo], dgy[:, s_lo], p[:, s_lo], dhdp[:, s_lo], [d[:, s_lo] for d in dex], 4, ay * fs)
+    dp = P - p[:, :nu]
+    gS, dgS = fs * gy[:, :nu], fs * dgy[:, :nu]
+    R = R + ay * gS * dp
+    diag = diag + ay * gS
+    J[..., 0] += ay * (gS + 0.5 * dgS * dhdp[:, u] * dp)
+    J[..., 4] += ay * (-gS + 0.5 * dgS * dhdp[:, :nu] * dp)
+    for k in range(2):
+        Ge[..., k] += ay * 0.5 * dgS * (dexf[k][:, u] + dexf[k][:, :nu]) * dp
     # north (j+1) for every unknown row except the mid-plane (mirrored into S above); on the
     # last row of a full-width grid the north neighbour is the end row, p = 0, no matrix slot
     n_n = nu - 1 if g.mirror else nu
@@ -452,13 +444,13 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     J[:, :n_n, 0] += ay * (gN + 0.5 * dgN * dhdp[:, 1:1 + n_n] * dp)
     J[:, :n_n, 3] += ay * (-gN + 0.5 * dgN * dhdp[:, 2:2 + n_n] * dp)
     for k in range(2):
-        Ge[:, :n_n, k] += ay * 0.5 * dgN * (dex[k][:, 1:1 + n_n] + dex[k][:, 2:2 + n_n]) * dp
+        Ge[:, :n_n, k] += ay * 0.5 * dgN * (dexf[k][:, 1:1 + n_n] + dexf[k][:, 2:2 + n_n]) * dp
     vx, vk = velocity
     hd = -(vx * g.cos + vk * g.sin)[:, None]
     R = R + phic[:, u] * hd
     J[..., 0] += dphic[:, u] * dhdp[:, u] * hd
     for k in range(2):
-        Ge[..., k] += dphic[:, u] * dex[k][:, u] * hd
+        Ge[..., k] += dphic[:, u] * dexf[k][:, u] * hd
     Gv = np.stack([-phic[:, u] * g.cos[:, None], -phic[:, u] * g.sin[:, None]], axis=-1)
     src = np.abs(cou) + np.abs(phic[:, u] * hd)
     return R, diag, J, Ge, Gv, src
