@@ -14,8 +14,9 @@ import numpy as np
 
 from .errors import InputError, check_finite
 from .params import Dynamics
+from .results import PointResult
 
-__all__ = ["Modes", "modes", "system_matrices"]
+__all__ = ["LundThreshold", "Modes", "lund_threshold", "modes", "point_modes", "system_matrices"]
 
 
 def system_matrices(k: np.ndarray, b: np.ndarray, contact_stiffness: float, attitude: float,
@@ -65,8 +66,8 @@ class Modes:
 
     Attributes
     ----------
-    eigenvalues : ndarray (6,) complex
-        [1/s].
+    eigenvalues : ndarray (2n,) complex
+        τ_i [1/s]; the first is the least-stable mode.
     lambda_max : float
         Largest real part [1/s]; > 0 means unstable friction-induced vibration.
     frequency : float
@@ -82,14 +83,107 @@ class Modes:
         """λ_max ≤ 0."""
         return self.lambda_max <= 0.0
 
+    @property
+    def frequencies(self) -> np.ndarray:
+        """f_i = |Im τ_i|/2π [Hz], in the order of ``eigenvalues``."""
+        return np.abs(self.eigenvalues.imag) / (2.0 * math.pi)
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """ζ_i = −λ_i/|τ_i| [-] (negative for a growing mode; 1 for a real decaying root)."""
+        mag = np.abs(self.eigenvalues)
+        return np.divide(-self.eigenvalues.real, mag, out=np.zeros(mag.shape), where=mag > 0)
+
+    @property
+    def least_stable(self) -> complex:
+        """τ of the least-stable mode (largest real part; of a pair, the one with Im ≥ 0)."""
+        return complex(self.eigenvalues[0])
+
 
 def modes(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> Modes:
-    """Eigenvalues of M Ẍ + C Ẋ + K X = 0 by a dense solver (numpy.linalg.eigvals)."""
+    """Eigenvalues of M Ẍ + C Ẋ + K X = 0 by a dense solver (numpy.linalg.eigvals).
+
+    Parameters
+    ----------
+    M, C, K : array_like (n, n)
+        Mass [kg], damping [N·s/m] and stiffness [N/m]; M invertible.
+
+    Returns
+    -------
+    Modes
+    """
+    M, C, K = (np.asarray(a, dtype=float) for a in (M, C, K))
     n = M.shape[0]
+    if M.shape != (n, n) or C.shape != (n, n) or K.shape != (n, n):
+        raise InputError("M/C/K", (M.shape, C.shape, K.shape), "three square matrices of one size")
+    if not (np.isfinite(M).all() and np.isfinite(C).all() and np.isfinite(K).all()):
+        raise InputError("M/C/K", "non-finite entries", "finite matrices")
     Minv = np.linalg.inv(M)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
     tau = np.linalg.eigvals(A)
+    # Deterministic order: the eigen-solver returns conjugate pairs in either order.
     order = np.lexsort((-tau.imag, -tau.real))
     tau = tau[order]
     freq = abs(float(tau.imag[0])) / (2 * math.pi)
     return Modes(eigenvalues=tau, lambda_max=float(tau.real[0]), frequency=freq)
+
+
+def point_modes(result: PointResult, dynamics: Dynamics, friction: float | None = None) -> Modes:
+    """Eigen-analysis of a solved operating point (MODEL.md §1 step 5).
+
+    Parameters
+    ----------
+    result : PointResult
+        Equilibrium, film coefficients and k_c (steps 1–4).
+    dynamics : Dynamics
+        Masses, k_s, δ and the default μ_c.
+    friction : float, optional
+        μ_c [-] overriding ``dynamics.friction``; it enters only K, so a sweep over μ_c calls
+        this repeatedly on one ``result``.
+    """
+    c = result.coefficients
+    return modes(*system_matrices(c.k, c.b, result.contact_stiffness, result.equilibrium.attitude,
+                                  dynamics, friction))
+
+
+@dataclass(frozen=True)
+class LundThreshold:
+    """Lund's rigid-rotor stability threshold of a journal on the film alone (MODEL.md §12).
+
+    Attributes
+    ----------
+    stiffness : float
+        K_eq [N/m].
+    whirl_squared : float
+        γ² ω² = ω_whirl² [1/s²]; ≤ 0 means stable for any mass.
+    critical_mass : float
+        m_c = K_eq/ω_whirl² [kg] (``inf`` when ``whirl_squared`` ≤ 0).
+    """
+
+    stiffness: float
+    whirl_squared: float
+    critical_mass: float
+
+
+def lund_threshold(k: np.ndarray, b: np.ndarray) -> LundThreshold:
+    """Lund's threshold from dimensional film coefficients.
+
+    The dimensionless formulas of MODEL.md §12 hold unchanged in dimensional form, with
+    ``γ²`` becoming the whirl frequency squared; they are invariant to swapping or mirroring the
+    axes, so (ξ, κ) and the short-bearing (x, y) give the same mass.
+
+    Parameters
+    ----------
+    k, b : array_like (2, 2)
+        Film stiffness [N/m] and damping [N·s/m].
+    """
+    k = np.asarray(k, dtype=float)
+    b = np.asarray(b, dtype=float)
+    if k.shape != (2, 2) or b.shape != (2, 2):
+        raise InputError("k/b", (k.shape, b.shape), "two 2×2 matrices")
+    keq = (k[0, 0] * b[1, 1] + k[1, 1] * b[0, 0] - k[0, 1] * b[1, 0] - k[1, 0] * b[0, 1]) / (
+        b[0, 0] + b[1, 1])
+    g2 = ((keq - k[0, 0]) * (keq - k[1, 1]) - k[0, 1] * k[1, 0]) / (
+        b[0, 0] * b[1, 1] - b[0, 1] * b[1, 0])
+    mass = keq / g2 if g2 > 0 else math.inf
+    return LundThreshold(stiffness=float(keq), whirl_squared=float(g2), critical_mass=float(mass))

@@ -14,34 +14,12 @@ import pytest
 
 from solver import FilmProblem, OperatingPoint, solve_equilibrium
 
-from .helpers import omega, short_bearing
+from .helpers import ocvirk, omega, short_bearing
 
 LOAD_TOL = 0.05  # issue 2, test 1: load capacity within 5 %
 ATTITUDE_TOL_DEG = 2.0  # issue 2, test 1
 INVARIANT_TOL = 0.10  # issue 2, test 1: trace and determinant of K and B within 10 %
 RPM = 400.0
-
-
-def ocvirk(eps: float, R: float, L: float, C: float, eta: float, w: float):
-    """Load [N], attitude [deg], dimensionless K = kC/W and B = bCω/W (MODEL.md §12)."""
-    a = math.pi**2 * (1 - eps**2) + 16 * eps**2
-    h0 = 1 / a**1.5
-    s = math.sqrt(1 - eps**2)
-    W = eta * w * R * L**3 * eps * math.sqrt(a) / (4 * C**2 * (1 - eps**2) ** 2)
-    att = math.degrees(math.atan(math.pi * s / (4 * eps)))
-    pi2 = math.pi**2
-    K = np.array([
-        [4 * h0 * (pi2 * (2 - eps**2) + 16 * eps**2),
-         h0 * math.pi * (pi2 * (1 - eps**2) ** 2 - 16 * eps**4) / (eps * s)],
-        [-h0 * math.pi * (pi2 * (1 - eps**2) * (1 + 2 * eps**2) + 32 * eps**2 * (1 + eps**2)) / (eps * s),
-         4 * h0 * (pi2 * (1 + 2 * eps**2) + 32 * eps**2 * (1 + eps**2) / (1 - eps**2))],
-    ])
-    bxy = -8 * h0 * (pi2 * (1 + 2 * eps**2) - 16 * eps**2)
-    B = np.array([
-        [2 * math.pi * h0 * s * (pi2 * (1 + 2 * eps**2) - 16 * eps**2) / eps, bxy],
-        [bxy, 2 * math.pi * h0 * (pi2 * (1 - eps**2) ** 2 + 48 * eps**2) / (eps * s)],
-    ])
-    return W, att, K, B
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from solver import Dynamics
-from solver.stability import modes, system_matrices
+from solver import Dynamics, FilmProblem
+from solver.stability import lund_threshold, modes, system_matrices
+
+from .helpers import ocvirk, omega, short_bearing
 
 # Table 3 of the paper (MODEL.md §7), W = 2500 N, n = 400 r/min
 K_T3 = np.array([[0.18e10, 0.561e9], [0.64e8, 0.459e8]])
@@ -58,3 +60,59 @@ def test_journal_film_mode_is_the_fast_real_root():
     m = modes(*system_matrices(K_T3, B_T3, KC_T3, 0.0, Dynamics(), friction=0.05))
     fastest = m.eigenvalues.real.min()
     assert fastest == pytest.approx(-536949.5, rel=0.01)
+
+
+# --- hydrodynamic limit: Lund's threshold (MODEL.md §12, issue 3 test 2) ---------------------
+
+LUND_LAMBDA_TOL = 1e-6  # issue 3 test 2: λ_max = 0 at the critical mass, relative to the whirl rate
+LUND_MASS_RTOL = 0.10  # issue 3 test 2: solver's smooth short bearing vs Ocvirk, within 10 %
+
+
+def _film_only(k, b, mass):
+    """Journal on the film alone: k_c = 0, μ_c = 0 decouple the bush (MODEL.md §7)."""
+    dyn = Dynamics(journal_mass=mass)
+    return modes(*system_matrices(k, b, 0.0, 0.0, dyn, friction=0.0))
+
+
+@pytest.mark.parametrize("eps", [0.3, 0.5, 0.7])
+def test_lambda_max_is_zero_at_lunds_critical_mass(eps):
+    """Ocvirk coefficients (dimensional, C = 0.1 mm, W from Ocvirk): λ_max(m_c) = 0."""
+    w = omega(400.0)
+    W, _, Kd, Bd = ocvirk(eps, 45e-3, 90e-3 / 8, 0.1e-3, 1e-3, w)
+    k, b = Kd * W / 0.1e-3, Bd * W / (0.1e-3 * w)
+    lt = lund_threshold(k, b)
+    assert lt.whirl_squared > 0  # below ε ≈ 0.756 the short bearing has a finite threshold
+    m = _film_only(k, b, lt.critical_mass)
+    whirl = math.sqrt(lt.whirl_squared)
+    assert abs(m.lambda_max) < LUND_LAMBDA_TOL * whirl
+    assert m.frequency == pytest.approx(whirl / (2 * math.pi), rel=1e-6)
+    # and the threshold separates stable from unstable
+    assert _film_only(k, b, 0.9 * lt.critical_mass).stable
+    assert not _film_only(k, b, 1.1 * lt.critical_mass).stable
+
+
+def test_short_bearing_has_no_threshold_above_eps_0756():
+    """MODEL.md §12: γ² = 0 near ε ≈ 0.756; above it the film is stable for any mass."""
+    for eps, positive in ((0.74, True), (0.77, False)):
+        _, _, Kd, Bd = ocvirk(eps, 45e-3, 90e-3 / 8, 0.1e-3, 1e-3, 1.0)
+        assert (lund_threshold(Kd, Bd).whirl_squared > 0) is positive
+
+
+@pytest.fixture(scope="module")
+def short_problem():
+    return FilmProblem(short_bearing())
+
+
+@pytest.mark.parametrize("eps", [0.3, 0.5, 0.7])
+def test_solver_critical_mass_matches_ocvirk(short_problem, eps):
+    """The solver's own coefficients of the smooth L/D = 1/8 bearing vs Ocvirk's (measured: −1 %,
+    −1 %, −5 % at ε = 0.3, 0.5, 0.7; Reynolds vs half-Sommerfeld cavitation)."""
+    problem = short_problem
+    g = problem.bearing.geometry
+    w = omega(400.0)
+    st = problem.solve(np.array([eps * g.clearance, 0.0]), w)
+    assert st.success
+    k, b = st.coefficients()
+    W, _, Kd, Bd = ocvirk(eps, g.radius, g.length, g.clearance, problem.bearing.lubricant.viscosity, w)
+    ref = lund_threshold(Kd * W / g.clearance, Bd * W / (g.clearance * w)).critical_mass
+    assert lund_threshold(k, b).critical_mass == pytest.approx(ref, rel=LUND_MASS_RTOL)
