@@ -38,7 +38,9 @@ from solver.params import Bearing
 
 from .errors import ConfigError, InputError
 
-__all__ = ["DEFAULT_PRESET", "ConfigKey", "config_keys", "config_to_dict", "load_config", "presets"]
+__all__ = [
+    "DEFAULT_PRESET", "ConfigKey", "config_keys", "config_to_dict", "key_unit", "load_config", "presets",
+]
 
 DEFAULT_PRESET = "table1"
 
@@ -134,6 +136,17 @@ def _keys() -> dict[str, _Key]:
                 doc = f"{doc} (alias: {', '.join(aliases)})".lstrip()
             table[name] = _Key(name, section.name, f.name, base, optional, degrees, unit, doc)
     return table
+
+
+def key_unit(key: str) -> str:
+    """The unit of a configuration key's values (``"-"`` when dimensionless or undocumented).
+
+    Raises
+    ------
+    ConfigError
+        Unknown key (with close matches).
+    """
+    return _lookup(key, None).unit or "-"
 
 
 def config_keys() -> list[ConfigKey]:
