@@ -3,13 +3,19 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from solver.errors import check_finite
 from solver.params import Bearing, OperatingPoint
 from solver.results import PointResult
 
-__all__ = ["LOAD_RANGE", "POINT_UNITS", "SPEED_RANGE_RPM", "operating_point", "point_to_dict"]
+if TYPE_CHECKING:
+    from solver.stability import Modes
+
+__all__ = [
+    "LOAD_RANGE", "POINT_UNITS", "SPEED_RANGE_RPM", "modes_to_dict", "operating_point", "point_modes",
+    "point_to_dict",
+]
 
 #: Valid load range [N] and speed range [r/min] (the speed bound is the solver's 1e5 rad/s).
 LOAD_RANGE = (0.0, 1e8)
@@ -34,6 +40,10 @@ POINT_UNITS = {
     "reynolds_iterations": "-",
     "residual": "-",
     "seconds": "s",
+    "mu": "-",
+    "eigenvalues": "1/s",
+    "lambda_max": "1/s",
+    "frequency_hz": "Hz",
 }
 
 
@@ -75,6 +85,35 @@ def operating_point(
     return solve_point(bearing if bearing is not None else Bearing(), op, guess)
 
 
+def point_modes(result: PointResult, bearing: Bearing | None = None, mu: float | None = None) -> Modes:
+    """Eigen-analysis of a solved point at μ_c = ``mu`` (default: the bearing's ``friction.mu``).
+
+    Parameters
+    ----------
+    result : PointResult
+    bearing : Bearing, optional
+        Supplies masses, k_s and δ (default ``Bearing()``).
+    mu : float, optional
+        Boundary friction coefficient μ_c [-], in [0, 2].
+    """
+    from solver.stability import point_modes as _modes
+
+    dyn = (bearing if bearing is not None else Bearing()).dynamics
+    return _modes(result, dyn, None if mu is None else check_finite("mu", mu, 0.0, 2.0))
+
+
+def modes_to_dict(modes: Modes, mu: float) -> dict[str, Any]:
+    """``mu``, ``eigenvalues`` as ``[[re, im], ...]`` [1/s], ``lambda_max`` [1/s],
+    ``frequency_hz`` and ``stable``."""
+    return {
+        "mu": _num(mu),
+        "eigenvalues": [[_num(t.real), _num(t.imag)] for t in modes.eigenvalues],
+        "lambda_max": _num(modes.lambda_max),
+        "frequency_hz": _num(modes.frequency),
+        "stable": bool(modes.stable),
+    }
+
+
 def _num(x: Any) -> float | None:
     """A JSON-ready float (``None`` for NaN or infinity)."""
     x = float(x)
@@ -85,22 +124,28 @@ def _matrix(m: Any) -> list[list[float | None]]:
     return [[_num(v) for v in row] for row in m]
 
 
-def point_to_dict(result: PointResult) -> dict[str, Any]:
+def point_to_dict(result: PointResult, modes: Modes | None = None, mu: float | None = None
+                  ) -> dict[str, Any]:
     """Flatten a point result into JSON-ready values (SI, attitude in degrees).
 
     Parameters
     ----------
     result : PointResult
+    modes : Modes, optional
+        Its eigen-analysis (:func:`point_modes`), adding the keys of :func:`modes_to_dict`.
+    mu : float, optional
+        The μ_c ``modes`` was computed at.
 
     Returns
     -------
     dict
-        Keys of :data:`POINT_UNITS` plus ``regime``, ``converged`` and ``units`` (the unit of each
-        numeric key). 2×2 matrices are ``[[ξξ, ξκ], [κξ, κκ]]``; ``film_force`` is ``[ξ, κ]``.
+        Keys of :data:`POINT_UNITS` plus ``regime``, ``converged``, ``stable`` (with ``modes``)
+        and ``units`` (the unit of each numeric key). 2×2 matrices are ``[[ξξ, ξκ], [κξ, κκ]]``;
+        ``film_force`` is ``[ξ, κ]``.
         Non-finite numbers become ``None``.
     """
     eq = result.equilibrium
-    return {
+    d = {
         "load": _num(result.load),
         "speed_rpm": _num(result.speed * 60.0 / (2.0 * math.pi)),
         "eccentricity": _num(eq.eccentricity),
@@ -120,5 +165,9 @@ def point_to_dict(result: PointResult) -> dict[str, Any]:
         "reynolds_iterations": int(eq.reynolds_iterations),
         "residual": _num(eq.residual),
         "seconds": _num(result.seconds),
-        "units": dict(POINT_UNITS),
     }
+    if modes is not None:
+        d.update(modes_to_dict(modes, math.nan if mu is None else mu))
+    units = {k: u for k, u in POINT_UNITS.items() if k in d}
+    d["units"] = units
+    return d

@@ -499,7 +499,9 @@ def plot_speed_sweep(scans: list[SpeedScan], path: str | Path) -> Path:
         lam = np.array([p.lambda_max[0] for p in s.points])
         line, = axs[0].plot(rpm, lam, "o-", ms=3, label=f"W = {s.load:g} N")
         axs[1].plot(rpm, [p.contact_load for p in s.points], "o-", ms=3, color=line.get_color())
-        axs[2].plot(rpm, [p.contact_stiffness for p in s.points], "o-", ms=3, color=line.get_color())
+        # k_c falls by decades towards lift-off; floor it at 1 N/m for the log axis
+        kc = np.maximum([p.contact_stiffness for p in s.points], 1.0)
+        axs[2].plot(rpm, kc, "o-", ms=3, color=line.get_color())
         for c in s.critical:
             axs[0].axvline(c.speed / RPM, color=line.get_color(), ls="--", lw=1)
             axs[0].annotate(f"critical {c.speed / RPM:.0f} r/min", (c.speed / RPM, 0.0), fontsize=7,
@@ -512,8 +514,8 @@ def plot_speed_sweep(scans: list[SpeedScan], path: str | Path) -> Path:
     axs[0].set_yscale("symlog", linthresh=10.0)
     axs[0].set_ylabel("λ_max [1/s]")
     axs[1].set_ylabel("contact load [N]")
-    axs[2].set_ylabel("k_c [N/m]")
-    axs[2].set_yscale("symlog", linthresh=1e5)
+    axs[2].set_ylabel("k_c [N/m] (floored at 1)")
+    axs[2].set_yscale("log")
     axs[2].set_xscale("log")
     axs[2].set_xlabel("speed n [r/min]")
     axs[0].legend(fontsize=8)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -42,3 +43,48 @@ def fmt(x: float | None, spec: str = ".4g") -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "n/a"
     return format(x, spec)
+
+
+def progress_bar(label: str):
+    """A ``callback(done, total)`` drawing a bar on stderr when it is a terminal (else silent)."""
+    import sys
+    import time
+
+    start = time.perf_counter()
+    tty = sys.stderr.isatty()
+
+    def update(done: int, total: int) -> None:
+        if not tty:
+            return
+        width = 30
+        filled = int(width * done / max(total, 1))
+        elapsed = time.perf_counter() - start
+        sys.stderr.write(f"\r{label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}  "
+                         f"{elapsed:.0f} s")
+        if done >= total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+    return update
+
+
+def executor_options() -> argparse.ArgumentParser:
+    """Parent parser with ``--workers`` and ``--scheduler``."""
+    parent = argparse.ArgumentParser(add_help=False)
+    group = parent.add_argument_group("parallel execution")
+    group.add_argument("--workers", type=int, default=1, metavar="N",
+                       help="local worker processes (default 1: run in this process)")
+    group.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                       help="run on a Dask distributed cluster (needs: pip install 'wlbfmu[dask]')")
+    return parent
+
+
+def output_folder(path: str) -> Path:
+    """Create ``--out`` (and parents); an existing file there is an input error."""
+    from wlbfmu.errors import InputError
+
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", path, "a folder (a file of that name exists)")
+    out.mkdir(parents=True, exist_ok=True)
+    return out

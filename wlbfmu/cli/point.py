@@ -23,16 +23,21 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
                    help=f"external radial load W [N] (default {DEFAULT_LOAD:g})")
     p.add_argument("--speed", type=float, default=DEFAULT_SPEED, metavar="RPM",
                    help=f"journal speed n [r/min] (default {DEFAULT_SPEED:g})")
+    p.add_argument("--mu", type=float, metavar="MU",
+                   help="boundary friction coefficient μ_c for the eigen-analysis "
+                        "(default: the configuration's friction.mu, 0.2 [A])")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Solve and print the point."""
-    from wlbfmu.point import operating_point, point_to_dict
+    from wlbfmu.point import operating_point, point_modes, point_to_dict
 
     bearing = bearing_from(args)
-    d = point_to_dict(operating_point(args.load, args.speed, bearing))
+    result = operating_point(args.load, args.speed, bearing)
+    mu = bearing.dynamics.friction if args.mu is None else args.mu
+    d = point_to_dict(result, point_modes(result, bearing, mu), mu)
     if args.json:
         print_json(d)
     else:
@@ -45,6 +50,23 @@ def _matrix_rows(name: str, m: list[list[float | None]], unit: str) -> list[tupl
     rows = [(f"{name} [{unit}]", cols, "")]
     for label, row in zip(("xi", "kappa"), m, strict=True):
         rows.append((f"  {label}", "  ".join(f"{fmt(v, '.2e'):>10}" for v in row), ""))
+    return rows
+
+
+def modes_rows(d: dict[str, Any]) -> list[tuple[str, str, str]]:
+    """Rows for μ_c, λ_max, the verdict and the eigenvalues (upper half-plane and real roots)."""
+    if "lambda_max" not in d:
+        return []
+    verdict = "stable" if d["stable"] else "UNSTABLE (friction-induced vibration risk)"
+    rows = [
+        ("mu_c", fmt(d["mu"], ".3g"), "-"),
+        ("lambda_max", fmt(d["lambda_max"], ".4g"), f"1/s  {verdict}"),
+        ("frequency", fmt(d["frequency_hz"], ".4g"), "Hz (least-stable mode)"),
+    ]
+    shown = [(re, im) for re, im in d["eigenvalues"] if im is None or im >= 0]
+    for i, (re, im) in enumerate(shown):
+        value = fmt(re, ".6g") + ("" if not im else f" ± {fmt(im, '.6g')}j")
+        rows.append(("eigenvalues" if i == 0 else "", value, "1/s" if i == 0 else ""))
     return rows
 
 
@@ -65,6 +87,7 @@ def summary(d: dict[str, Any]) -> str:
         *_matrix_rows("k", d["k"], "N/m"),
         *_matrix_rows("b", d["b"], "N*s/m"),
         ("k_c", fmt(d["k_c"], ".2e"), "N/m"),
+        *modes_rows(d),
         ("converged", "yes" if d["converged"] else "NO", ""),
         ("iterations", f"{d['iterations']} (Reynolds {d['reynolds_iterations']})", ""),
         ("residual", fmt(d["residual"], ".2e"), "-"),
