@@ -23,6 +23,7 @@ POINT_KEYS = {
     "load", "speed_rpm", "eccentricity", "attitude_deg", "h_min", "contact_load", "contact_fraction",
     "max_contact_pressure", "max_film_pressure", "film_force", "k", "b", "k_c", "regime", "converged",
     "iterations", "reynolds_iterations", "residual", "seconds", "units",
+    "mu", "eigenvalues", "lambda_max", "frequency_hz", "stable",
 }
 #: The paper's Table 3 case, the defaults of ``wlbfmu point``.
 DEFAULT_LOAD, DEFAULT_SPEED = 2500.0, 400.0
@@ -122,6 +123,21 @@ def test_point_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert data["regime"] in {"hydrodynamic", "mixed", "boundary"}
     assert set(data["units"]) <= POINT_KEYS
     assert data["units"]["k"] == "N/m"
+    assert data["mu"] == 0.2  # the configuration's friction.mu [A] (MODEL.md §3.5 of the paper)
+    assert len(data["eigenvalues"]) == 6
+    assert all(len(e) == 2 for e in data["eigenvalues"])
+    assert data["lambda_max"] == max(e[0] for e in data["eigenvalues"])
+    assert data["stable"] is (data["lambda_max"] <= 0)
+
+
+@needs_solver
+def test_point_mu_option_changes_only_the_eigen_analysis(capsys: pytest.CaptureFixture[str]) -> None:
+    runs = []
+    for mu in ("0.0", "0.4"):
+        assert main(["point", "--json", "--load", "6000", "--mu", mu, *COARSE]) == 0
+        runs.append(json.loads(capsys.readouterr().out))
+    assert runs[0]["k_c"] == runs[1]["k_c"]
+    assert runs[1]["lambda_max"] > runs[0]["lambda_max"]  # more friction, less stable (MODEL.md §11)
 
 
 @needs_solver
@@ -158,3 +174,79 @@ def test_python_m_wlbfmu() -> None:
                           text=True, timeout=120, check=False, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["config"]["grid.n_theta"] == 160
+
+
+TABLE3_COEFFS = ROOT / "examples" / "table3_coeffs.json"
+
+
+@pytest.mark.parametrize(("mu", "phi", "stable", "lam"), [
+    ("0.3", "0", False, 29.4),  # Eq. 40 (MODEL.md §7 fits φ = 0°)
+    ("0.05", "5", True, -71.2),  # Eq. 39's slow pair is −86.5 ± 26.9j; λ_max is the bush mode here
+])
+def test_eig_on_table3(mu, phi, stable, lam, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["eig", "--coeffs", str(TABLE3_COEFFS), "--mu", mu, "--phi-deg", phi, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["stable"] is stable
+    assert data["lambda_max"] == pytest.approx(lam, rel=0.10)  # issue 3 test 1: within 10 %
+
+
+def test_eig_human(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["eig", "--coeffs", str(TABLE3_COEFFS), "--mu", "0.3"]) == 0
+    out = capsys.readouterr().out
+    assert "UNSTABLE" in out
+    assert "1/s" in out
+
+
+@pytest.mark.parametrize(("content", "named"), [
+    ("{not json", "valid JSON"),
+    ('{"k": [[1, 2], [3, 4]], "k_c": 1, "attitude_deg": 0}', "b"),
+    ('{"k": [[1, 2]], "b": [[1, 0], [0, 1]], "k_c": 1, "attitude_deg": 0}', "2x2"),
+    ('{"k": [[1, 0], [0, 1]], "b": [[1, 0], [0, 1]], "attitude_deg": 0}', "k_c"),
+])
+def test_eig_bad_file_names_the_key(tmp_path: Path, content: str, named: str,
+                                    capsys: pytest.CaptureFixture[str]) -> None:
+    f = tmp_path / "c.json"
+    f.write_text(content)
+    assert main(["eig", "--coeffs", str(f)]) == EXIT_INPUT
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert named in err
+
+
+@needs_solver
+def test_map_writes_csv_and_png(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["map", "--x", "load:2000:6000:2", "--y", "mu:0:0.4:2", "--speed", "400", "--out",
+            str(tmp_path), "--json", *COARSE]
+    assert main(args) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["points"] == 4
+    assert data["failed"] == []
+    rows = (tmp_path / "map.csv").read_text().splitlines()
+    assert rows[0].startswith("mu,load_n,lambda_max_1_per_s")
+    assert len(rows) == 5
+    assert (tmp_path / "map.png").stat().st_size > 1000
+
+
+def test_map_bad_axis_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["map", "--x", "load:1:2", "--y", "mu:0:1:2", "--out", str(tmp_path)]) == EXIT_INPUT
+    assert "KEY:START:STOP:N" in capsys.readouterr().err
+
+
+@needs_solver
+def test_sweep_speed_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["sweep", "speed", "--from", "20", "--to", "2000", "--points", "6", "--load", "2025,4050",
+            "--mu", "0.2", "--out", str(tmp_path), "--json", *COARSE]
+    assert main(args) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["loads"] == [2025.0, 4050.0]
+    assert len(data["critical_speed_rpm"]) == len(data["liftoff_speed_rpm"]) == 2
+    lift = data["liftoff_speed_rpm"]
+    assert all(isinstance(v, float) for v in lift)
+    assert lift[1] > lift[0]  # a higher load lifts off later (MODEL.md §11)
+    assert (tmp_path / "speed_sweep.csv").exists()
+    assert (tmp_path / "speed_sweep.png").exists()
+
+
+def test_sweep_speed_bad_load_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["sweep", "speed", "--load", "2025,x"]) == EXIT_INPUT
+    assert "--load" in capsys.readouterr().err
