@@ -250,3 +250,21 @@ def test_sweep_speed_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
 def test_sweep_speed_bad_load_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["sweep", "speed", "--load", "2025,x"]) == EXIT_INPUT
     assert "--load" in capsys.readouterr().err
+
+
+@needs_solver
+def test_simulate_writes_histories(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["simulate", "--time", "0.05", "--mu", "0.3", "--out", str(tmp_path), "--json", *COARSE]
+    assert main(args) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["success"] is True
+    assert data["steps"] == 50_000  # 0.05 s at the default 1 µs
+    rows = (tmp_path / "response.csv").read_text().splitlines()
+    assert rows[0].split(",")[:3] == ["t_s", "q_m", "x_xi_m"]
+    assert len(rows) == 1 + 501  # 10 kHz samples over [0, 0.05] s, both ends
+    assert (tmp_path / "response.png").stat().st_size > 1000
+
+
+def test_simulate_bad_time_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["simulate", "--time", "-1", "--out", str(tmp_path), *COARSE]) == EXIT_INPUT
+    assert "duration" in capsys.readouterr().err

@@ -1,4 +1,5 @@
-"""The ``wlbfmu`` command line: ``point``, ``eig``, ``map``, ``sweep speed``, ``config``.
+"""The ``wlbfmu`` command line: ``point``, ``eig``, ``map``, ``sweep speed``, ``simulate``,
+``config``.
 
 Each subcommand is a module with ``add_parser(subparsers, parents)`` and ``run(args) -> int``;
 heavy imports (the numerical core) happen inside ``run``. Exit status: 0 success, 2 usage or
@@ -18,6 +19,7 @@ from . import config as config_cmd
 from . import eig as eig_cmd
 from . import map as map_cmd
 from . import point as point_cmd
+from . import simulate as simulate_cmd
 from . import sweep as sweep_cmd
 
 __all__ = ["main"]
@@ -35,7 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     parents = [_common.config_options()]
-    for module in (point_cmd, eig_cmd, map_cmd, sweep_cmd, config_cmd):
+    for module in (point_cmd, eig_cmd, map_cmd, sweep_cmd, simulate_cmd, config_cmd):
         module.add_parser(sub, parents)
     return parser
 
