@@ -104,14 +104,20 @@ def plot_response(pr: PointResponse, path: str | Path) -> Path:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
 
     r = pr.response
     fig, axs = plt.subplots(3, 2, figsize=(10, 7), sharex=True)
+    # The linear response of an unstable point grows as exp(λ_max t) (MODEL.md §9): show |v|, |a|
+    # on a log axis, where the growth is a straight envelope of slope λ_max.
+    grows = r.lambda_max > 0
     for j, name in enumerate(("ξ", "κ", "ζ")):
-        axs[j, 0].plot(r.t, r.velocity[:, j], lw=0.5)
-        axs[j, 0].set_ylabel(f"v_{name} [m/s]")
-        axs[j, 1].plot(r.t, r.acceleration[:, j], lw=0.5, color="C1")
-        axs[j, 1].set_ylabel(f"a_{name} [m/s²]")
+        for col, hist, sym, unit in ((0, r.velocity, "v", "m/s"), (1, r.acceleration, "a", "m/s²")):
+            y = np.abs(hist[:, j]) if grows else hist[:, j]
+            axs[j, col].plot(r.t, y, lw=0.5, color=f"C{col}")
+            axs[j, col].set_ylabel(f"|{sym}_{name}| [{unit}]" if grows else f"{sym}_{name} [{unit}]")
+            if grows:
+                axs[j, col].set_yscale("log")
     for ax in axs[-1]:
         ax.set_xlabel("t [s]")
     p = pr.point

@@ -340,9 +340,10 @@ def plot_map(result: StabilityMap, folder: str | Path) -> list[Path]:
             ax.legend(loc="best")
         ax.set_xlabel(xa.label)
         ax.set_ylabel(ya.label)
-        title = "λ_max: red unstable, blue stable, black line λ_max = 0"
+        fixed = _fixed_text(result.spec)
         if p is not None:
-            title = f"{axes[0].key} = {axes[0].values[p]:g} {axes[0].unit}: " + title
+            fixed = f"{axes[0].key} = {axes[0].values[p]:g} {axes[0].unit}" + (f", {fixed}" if fixed else "")
+        title = "λ_max: red unstable, blue stable, black line λ_max = 0" + (f"\n{fixed}" if fixed else "")
         ax.set_title(title, fontsize=9)
         name = f"map_{axes[0].key}_{axes[0].values[p]:g}.png" if p is not None else "map.png"
         path = folder / name.replace("/", "_")
@@ -351,6 +352,21 @@ def plot_map(result: StabilityMap, folder: str | Path) -> list[Path]:
         plt.close(fig)
         out.append(path)
     return out
+
+
+def _fixed_text(spec: MapSpec) -> str:
+    """The operating values held fixed in a map, for its title."""
+    keys = {a.key for a in spec.axes}
+    parts = []
+    if "load" not in keys:
+        parts.append(f"W = {spec.load:g} N")
+    if "speed" not in keys:
+        parts.append(f"n = {spec.speed:g} r/min")
+    if "mu" not in keys:
+        parts.append(f"μ_c = {spec.mu:g}" if spec.mu is not None else "μ_c from friction.mu")
+    if spec.overrides:
+        parts.append(", ".join(spec.overrides))
+    return ", ".join(parts)
 
 
 #: λ_max spans decades (−72 1/s bush mode to +10³ 1/s divergence): colour it on a symmetric log
