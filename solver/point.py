@@ -41,4 +41,5 @@ def solve_point(bearing: Bearing, op: OperatingPoint, guess: PointResult | None 
     coeffs = film_coefficients(st, "linear")
     kc = st.contact_stiffness()
     return PointResult(load=op.load, speed=op.speed, equilibrium=eq, coefficients=coeffs,
-                       contact_stiffness=kc, seconds=time.perf_counter() - t0)
+                       contact_stiffness=kc, seconds=time.perf_counter() - t0,
+                       viscous_friction=st.viscous_friction())

@@ -129,6 +129,10 @@ class PointResult:
         k_c, local asperity stiffness integrated over the bore [N/m] (MODEL.md §6).
     seconds : float
         Wall time of the solve [s].
+    viscous_friction : float
+        Film shear force on the journal, opposing rotation [N] (see
+        :meth:`solver.reynolds.FilmState.viscous_friction`); the asperity friction μ_c × contact
+        load comes on top and depends on μ_c.
     """
 
     load: float
@@ -137,6 +141,7 @@ class PointResult:
     coefficients: Coefficients
     contact_stiffness: float
     seconds: float
+    viscous_friction: float = float("nan")
 
     @property
     def success(self) -> bool:

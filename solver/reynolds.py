@@ -140,6 +140,24 @@ class FilmState:
         g = pr.grid
         return float(pr.bearing.geometry.radius * (2 * math.pi / g.n_theta) * np.sum(k @ g.weights))
 
+    def viscous_friction(self) -> float:
+        """Viscous friction force of the film on the journal, opposing rotation [N].
+
+        **[A]** Smooth-film shear on the local gap (no Patir–Cheng shear-stress factors), the
+        gap floored at the film model's ``h_floor``: Couette ``η ω R / h`` plus the Poiseuille
+        part ``(h / 2R) ∂p/∂θ``, integrated over the bore. The cavitated zone is taken as full
+        of water (Couette shear everywhere), which bounds the friction from above; groove
+        bottoms, 2 mm deep, add almost nothing.
+        """
+        pr = self.problem
+        g = pr.grid
+        R = pr.bearing.geometry.radius
+        h = np.maximum(self.h, pr.h_floor)
+        dtheta = 2.0 * math.pi / g.n_theta
+        dpdt = (np.roll(self.p, -1, axis=0) - np.roll(self.p, 1, axis=0)) / (2.0 * dtheta)
+        tau = pr.bearing.lubricant.viscosity * self.speed * R / h + 0.5 * h * dpdt / R
+        return float(R * dtheta * np.sum(tau @ g.weights))
+
     def solution(self) -> FilmSolution:
         """Public record of this film (fields on the full width)."""
         g = self.problem.grid

@@ -104,6 +104,8 @@ class PointRecord:
         Equilibrium Newton iterations.
     seconds : float
         Wall time of the case [s].
+    viscous_friction : float
+        Film shear force on the journal [N].
     """
 
     load: float
@@ -124,6 +126,7 @@ class PointRecord:
     message: str
     iterations: int
     seconds: float
+    viscous_friction: float = math.nan
 
 
 def _record(case: Case, frictions: np.ndarray, result: PointResult | None, message: str,
@@ -143,7 +146,7 @@ def _record(case: Case, frictions: np.ndarray, result: PointResult | None, messa
     return PointRecord(case.load, case.speed, frictions, lam, freq, eq.eccentricity, eq.attitude,
                        eq.h_min, eq.contact_load, eq.contact_fraction, result.contact_stiffness,
                        result.coefficients.k.copy(), result.coefficients.b.copy(), eq.regime, True,
-                       message, eq.iterations, seconds)
+                       message, eq.iterations, seconds, result.viscous_friction)
 
 
 class _Chain:

@@ -156,3 +156,17 @@ def test_unconverged_solve_is_flagged_and_raised(default_bearing, default_proble
     assert info.value.iterations == 1
     assert info.value.reached is not None
     assert not info.value.reached.success
+
+
+PETROFF_RTOL = 1e-6  # concentric smooth film: uniform h = C, no pressure, exact on any grid
+
+
+def test_viscous_friction_is_petroff_when_concentric():
+    """Petroff: F = η ω R / C · 2π R L for the concentric journal (no pressure gradient)."""
+    from .helpers import short_bearing
+
+    b = short_bearing()
+    g = b.geometry
+    st = FilmProblem(b).solve(np.array([1e-9, 0.0]), 100.0)
+    ref = b.lubricant.viscosity * 100.0 * g.radius / g.clearance * 2 * np.pi * g.radius * g.length
+    assert st.viscous_friction() == pytest.approx(ref, rel=PETROFF_RTOL)
