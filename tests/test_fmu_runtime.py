@@ -1,0 +1,83 @@
+"""The FMU's NumPy-only run time against SciPy and the solver (independent implementations)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.interpolate
+import scipy.linalg
+
+from solver import Dynamics
+from solver.excitation import ExcitationSpec, asperity_excitation
+from solver.response import discretise as solver_discretise
+from solver.response import forcing_direction, state_space
+from solver.stability import modes, system_matrices
+from wlbfmu.fmu import runtime as rt
+
+#: Round-off level for the same algebra done twice (matrices, PCHIP).
+SAME_ALGEBRA_RTOL = 1e-12
+#: expm by Padé-13 vs SciPy's expm (also Padé-13, other balancing/scaling choices).
+EXPM_RTOL = 1e-11
+
+K_T3 = np.array([[0.18e10, 0.561e9], [0.64e8, 0.459e8]])
+B_T3 = np.array([[0.268e8, 0.163e7], [0.163e7, 0.232e6]])
+KC_T3 = 0.481e9
+
+
+def test_system_matrices_and_eigen_match_the_solver():
+    dyn = Dynamics()
+    for mu, phi in ((0.3, 0.0), (0.05, math.radians(5))):
+        ref = system_matrices(K_T3, B_T3, KC_T3, phi, dyn, mu)
+        got = rt.system_matrices(K_T3, B_T3, KC_T3, phi, dyn.journal_mass, dyn.bush_mass,
+                                 dyn.support_stiffness, dyn.damping_ratio, mu)
+        for a, b in zip(ref, got, strict=True):
+            np.testing.assert_allclose(b, a, rtol=SAME_ALGEBRA_RTOL)
+        tau, lam, _freq = rt.eigen(*got)
+        m = modes(*ref)
+        np.testing.assert_allclose(tau, m.eigenvalues, rtol=1e-9)
+        assert lam == pytest.approx(m.lambda_max, rel=1e-9)
+        np.testing.assert_allclose(rt.forcing(KC_T3, phi, mu), forcing_direction(KC_T3, phi, mu))
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1.0, 10.0, 30.0])
+def test_expm_matches_scipy(scale):
+    rng = np.random.default_rng(7)
+    A = rng.normal(size=(8, 8)) * scale / 8
+    np.testing.assert_allclose(rt.expm(A), scipy.linalg.expm(A), rtol=EXPM_RTOL,
+                               atol=EXPM_RTOL * np.abs(scipy.linalg.expm(A)).max())
+
+
+@pytest.mark.parametrize("h", [1e-6, 1e-4, 1e-3])
+def test_discretisation_matches_the_solver(h):
+    """Same Van Loan construction, SciPy's expm + matrix_balance vs ours (stiff Table 3 system)."""
+    M, C, K = system_matrices(K_T3, B_T3, KC_T3, 0.0, Dynamics(), 0.3)
+    f = forcing_direction(KC_T3, 0.0, 0.3)
+    A, b = state_space(M, C, K, f)
+    ref = solver_discretise(A, b, h)
+    got = rt.discretise(A, b, h)
+    for r, g in zip(ref, got, strict=True):
+        np.testing.assert_allclose(g, r, rtol=1e-9, atol=1e-9 * np.abs(r).max())
+
+
+def test_pchip_matches_scipy():
+    rng = np.random.default_rng(3)
+    x = np.sort(rng.uniform(0, 10, 9))
+    y = np.column_stack([np.cumsum(rng.uniform(0, 1, 9)), rng.normal(size=9), np.exp(-x)])
+    d = rt.pchip_slopes(x, y)
+    ref = scipy.interpolate.PchipInterpolator(x, y, axis=0)
+    for xq in np.linspace(x[0], x[-1], 37):
+        np.testing.assert_allclose(rt.pchip_evaluate(x, y, d, xq), ref(xq), rtol=SAME_ALGEBRA_RTOL,
+                                   atol=1e-14)
+
+
+def test_excitation_is_the_solvers():
+    """The FMU regenerates q(t) from the seed: bit-equal to solver.excitation (same algorithm)."""
+    for seed in (0, 11):
+        ref = asperity_excitation(ExcitationSpec(seed=seed, duration=0.5))
+        got = rt.Excitation(seed=seed, duration=0.5)
+        np.testing.assert_allclose(got.q, ref.q, rtol=0, atol=1e-20)
+        assert got.rms == pytest.approx(ref.rms, rel=1e-12)
+        t = np.array([0.0, 1.23e-4, 0.25, 0.4999])
+        np.testing.assert_allclose(got.at(t), ref.q_at(t), rtol=1e-12, atol=1e-20)
