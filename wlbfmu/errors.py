@@ -9,13 +9,15 @@ all; the leaves subclass the matching built-in (``ValueError``, ``RuntimeError``
     │   └── ConfigError               the configuration itself is wrong: unknown key (with close
     │                                 matches), value of the wrong type, unknown preset,
     │                                 unreadable or malformed TOML file
-    └── ConvergenceError(RuntimeError)   a solve stopped short; ``.iterations``, ``.residual``,
-        │                                ``.reached`` (the last iterate, ``success=False``)
-        ├── ReynoldsConvergenceError     the mixed-lubrication film solve
-        └── EquilibriumConvergenceError  the search for the journal position balancing the load
+    ├── ConvergenceError(RuntimeError)   a solve stopped short; ``.iterations``, ``.residual``,
+    │   │                                ``.reached`` (the last iterate, ``success=False``)
+    │   ├── ReynoldsConvergenceError     the mixed-lubrication film solve
+    │   └── EquilibriumConvergenceError  the search for the journal position balancing the load
+    └── TableError(RuntimeError)      an operating table (FMU build) has nodes that did not
+                                      converge, or a file is not a readable table
 
 The command line maps :class:`InputError` (and so :class:`ConfigError`) to exit status 2 and
-:class:`ConvergenceError` to exit status 3.
+:class:`ConvergenceError` and :class:`TableError` to exit status 3.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ __all__ = [
     "EquilibriumConvergenceError",
     "InputError",
     "ReynoldsConvergenceError",
+    "TableError",
 ]
 
 
@@ -60,3 +63,7 @@ class ConfigError(InputError):
         self.value = value
         self.expected = expected
         Exception.__init__(self, message)
+
+
+class TableError(BearingError, RuntimeError):
+    """An operating table cannot be built (nodes did not converge) or read."""

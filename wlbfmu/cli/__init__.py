@@ -64,13 +64,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
     except SystemExit as exc:  # --help, --version (0) and usage errors (2), already printed
         return exc.code if isinstance(exc.code, int) else EXIT_INPUT
-    from wlbfmu.errors import ConvergenceError, InputError
+    from wlbfmu.errors import ConvergenceError, InputError, TableError
 
     try:
         return args.run(args)
     except InputError as exc:
         return _fail(exc, EXIT_INPUT)
-    except ConvergenceError as exc:
+    except (ConvergenceError, TableError) as exc:
         return _fail(exc, EXIT_CONVERGENCE)
     except BrokenPipeError:
         # The reader went away (e.g. `wlbfmu config | head`): stop quietly, and point stdout at

@@ -1,0 +1,219 @@
+"""pythonfmu slave of the wlbfmu water-lubricated bearing (FMI 2.0 co-simulation).
+
+``wlbfmu build`` copies this script into the FMU (renamed when ``--name`` is given, so that two
+FMUs never share a module name in one process), next to ``<module>_runtime.py`` (the NumPy run
+time, :mod:`wlbfmu.fmu.runtime`) and ``wlbfmu_table.npz`` (the operating table). At run time the
+importing process needs Python with NumPy; nothing of wlbfmu or its solver.
+
+Error handling: pythonfmu 0.7 turns a Python exception into fmi2Fatal, so nothing here raises.
+Bad inputs (NaN, infinite, negative) or parameters make ``do_step`` log an error and return
+False, which pythonfmu reports as fmi2Discard; the state is left as it was, and the next step
+with good inputs proceeds.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from pathlib import Path
+
+import numpy as np
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Initial, Fmi2Status
+
+rt = importlib.import_module(__name__ + "_runtime")
+
+TABLE_FILE = "wlbfmu_table.npz"
+RPM = math.pi / 30.0
+OUT = {"causality": Fmi2Causality.output, "initial": Fmi2Initial.exact}
+#: Boolean and Integer outputs change only at communication points.
+DISCRETE = {**OUT, "variability": Fmi2Variability.discrete}
+#: (name, description, start) of the Real parameters; the starts are replaced from the table.
+PARAMETERS = (
+    ("mu_c", "boundary friction coefficient mu_c [-] (enters only K of Eq. 31)", 0.2, "tunable"),
+    ("m_j", "journal mass [kg]", 50.0, "fixed"),
+    ("m_b", "bush mass [kg]", 100.0, "fixed"),
+    ("k_s", "bush support stiffness [N/m]", 5.18e9, "fixed"),
+    ("delta", "bush support damping ratio [-] (c_s = 2 delta sqrt(k_s m_b))", 0.01, "fixed"),
+    ("excitation_scale", "factor on the asperity excitation q(t) [-]", 1.0, "tunable"),
+    ("excitation_period", "length of the periodic q(t) record [s]", 2.0, "fixed"),
+    ("saturation_limit", "bound on |xi|, |kappa|, |zeta| of the linear model [m] (0: radial clearance)",
+     0.0, "fixed"),
+)
+REAL_OUTPUTS = (
+    ("xi", "journal displacement along the load (down) about the equilibrium [m]"),
+    ("kappa", "journal horizontal displacement about the equilibrium [m]"),
+    ("zeta", "bush vertical displacement (up) about the equilibrium [m]"),
+    ("v_xi", "journal velocity along the load [m/s]"),
+    ("v_kappa", "journal horizontal velocity [m/s]"),
+    ("v_zeta", "bush vertical velocity [m/s]"),
+    ("a_xi", "journal acceleration along the load [m/s2]"),
+    ("a_kappa", "journal horizontal acceleration [m/s2]"),
+    ("a_zeta", "bush vertical acceleration [m/s2]"),
+    ("q", "asperity excitation q(t) [m]"),
+    ("lambda_max", "largest real part of the eigenvalues [1/s]; > 0: friction-induced vibration risk"),
+    ("frequency", "frequency of the least-stable mode [Hz]"),
+    ("eccentricity", "eccentricity ratio epsilon [-]"),
+    ("attitude", "attitude angle phi [rad]"),
+    ("h_min", "minimum film thickness [m]"),
+    ("contact_load", "asperity contact load [N]"),
+    ("k_c", "asperity contact stiffness [N/m]"),
+    ("friction_force", "friction force on the journal: film shear + mu_c x contact load [N]"),
+    ("friction_torque", "friction torque on the shaft, friction force x radius [N.m]"),
+)
+
+
+class WlbfmuBearing(Fmi2Slave):
+    """Water-lubricated stern-tube bearing: friction-induced vibration and stability index."""
+
+    author = "wlbfmu"
+    description = ("Water-lubricated stern-tube bearing (Xiang et al., Friction 2026): interpolated "
+                   "mixed-lubrication state, 3-DOF journal/bush vibration driven by asperity "
+                   "excitation, stability index lambda_max. Host needs Python with NumPy.")
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.W = 2500.0
+        self.n = 400.0
+        self.seed = 0
+        self.excitation_on = True
+        for name, _, start, _ in PARAMETERS:
+            setattr(self, name, start)
+        for name, _ in REAL_OUTPUTS:
+            setattr(self, name, 0.0)
+        self.stable = True
+        self.regime = 0
+        self.out_of_range = False
+        self.saturated = False
+        self._runtime = None
+        self._warned_range = False
+        self._warned_saturation = False
+        self._error = ""
+        table = Path(self.resources or ".") / TABLE_FILE
+        if table.is_file():  # read-only: at build time the resources folder is pythonfmu's temp copy
+            self._runtime = rt.BearingRuntime(rt.OperatingTable.from_npz(table))
+            d = self._runtime.table.meta["dynamics"]
+            self.mu_c, self.m_j, self.m_b, self.k_s, self.delta = (
+                d["mu_c"], d["m_j"], d["m_b"], d["k_s"], d["delta"])
+            self._update_outputs(0.0)
+
+        inp = {"causality": Fmi2Causality.input, "variability": Fmi2Variability.continuous}
+        self.register_variable(Real("W", description="radial load on the bearing [N]", **inp))
+        self.register_variable(Real("n", description="shaft speed [rpm]", **inp))
+        for name, desc, _, var in PARAMETERS:
+            self.register_variable(Real(name, causality=Fmi2Causality.parameter,
+                                        variability=getattr(Fmi2Variability, var), description=desc))
+        self.register_variable(Integer("seed", causality=Fmi2Causality.parameter,
+                                       variability=Fmi2Variability.fixed,
+                                       description="seed of the excitation phases (same seed, same q(t))"))
+        self.register_variable(Boolean("excitation_on", causality=Fmi2Causality.parameter,
+                                       variability=Fmi2Variability.tunable,
+                                       description="drive the vibration with the asperity excitation q(t)"))
+        for name, desc in REAL_OUTPUTS:
+            self.register_variable(Real(name, description=desc, **OUT))
+        self.register_variable(Boolean("stable", description="lambda_max <= 0", **DISCRETE))
+        self.register_variable(Integer("regime", description="0 hydrodynamic, 1 mixed, 2 boundary",
+                                       **DISCRETE))
+        self.register_variable(Boolean("out_of_range", description=(
+            "W or n outside the table: evaluated at the nearest edge (warning logged once per excursion)"),
+            **DISCRETE))
+        self.register_variable(Boolean("saturated", description=(
+            "the linear motion reached saturation_limit and was scaled back (not physical; warning logged)"),
+            **DISCRETE))
+
+    # -- checks --------------------------------------------------------------------------------------
+    def _check(self) -> str:
+        for name, lo, hi in (("W", 0.0, 1e8), ("n", 0.0, 1e6), ("mu_c", 0.0, 2.0), ("m_j", 1e-9, 1e9),
+                             ("m_b", 1e-9, 1e9), ("k_s", 1e-9, 1e15), ("delta", 0.0, 10.0),
+                             ("excitation_scale", 0.0, 1e6), ("excitation_period", 1e-3, 1e4),
+                             ("saturation_limit", 0.0, 1.0)):
+            v = getattr(self, name)
+            if not (isinstance(v, float | int) and math.isfinite(v) and lo <= v <= hi):
+                return f"{name} = {v!r} is invalid: expected a finite number in [{lo:g}, {hi:g}]"
+        if self._runtime is None:
+            return f"the operating table {TABLE_FILE} is missing from the FMU resources"
+        return ""
+
+    # -- outputs -------------------------------------------------------------------------------------
+    def _prepare(self) -> dict:
+        return self._runtime.prepare(float(self.W), float(self.n) * RPM, self.m_j, self.m_b, self.k_s,
+                                     self.delta, self.mu_c)
+
+    def _update_outputs(self, q: float) -> None:
+        r = self._runtime
+        op = self._prepare()
+        st = op["state"]
+        v = st.values
+        out = r.outputs(q)
+        self.xi, self.kappa, self.zeta = (float(x) for x in out["x"])
+        self.v_xi, self.v_kappa, self.v_zeta = (float(x) for x in out["v"])
+        self.a_xi, self.a_kappa, self.a_zeta = (float(x) for x in out["a"])
+        self.q = q
+        self.lambda_max = op["lambda_max"]
+        self.frequency = op["frequency"]
+        self.stable = self.lambda_max <= 0.0
+        self.eccentricity = v["eccentricity"]
+        self.attitude = v["attitude"]
+        self.h_min = v["h_min"]
+        self.contact_load = max(v["contact_load"], 0.0)
+        self.k_c = max(v["k_c"], 0.0)
+        self.friction_force = v["viscous_friction"] + self.mu_c * self.contact_load
+        self.friction_torque = self.friction_force * r.table.meta["geometry"]["radius"]
+        reg = r.table.meta["regime"]
+        frac = v["contact_fraction"]
+        self.regime = 0 if frac < reg["hydrodynamic"] else (2 if frac > reg["boundary"] else 1)
+        self.out_of_range = st.clamped
+
+    def exit_initialization_mode(self):
+        if not self._check():
+            self._update_outputs(0.0)
+
+    def do_step(self, current_time, step_size):
+        problem = self._check()
+        if not problem and not (math.isfinite(step_size) and step_size > 0):
+            problem = f"step size {step_size!r} is invalid: expected > 0 s"
+        if problem:
+            self.log(f"t = {current_time:g} s: {problem}; step refused, state kept", Fmi2Status.error)
+            return False
+        r = self._runtime
+        op = self._prepare()
+        clamped = op["state"].clamped
+        if clamped and not self._warned_range:
+            lo, hi = r.table.load_range
+            slo, shi = (s / RPM for s in r.table.speed_range)
+            self.log(f"t = {current_time:g} s: W = {self.W:g} N, n = {self.n:g} rpm is outside the table "
+                     f"(W {lo:g}-{hi:g} N, n {slo:g}-{shi:g} rpm); evaluating at the nearest edge",
+                     Fmi2Status.warning)
+        self._warned_range = clamped
+        scale = self.excitation_scale if self.excitation_on else 0.0
+        if scale:
+            r.excitation_for(self.seed, self.excitation_period)
+        q = r.advance(current_time, step_size, scale)
+        limit = self.saturation_limit or r.table.meta["geometry"]["clearance"]
+        sat = r.saturate(limit)
+        if sat and not self._warned_saturation:
+            self.log(f"t = {current_time:g} s: the linear vibration reached {limit:g} m (lambda_max = "
+                     f"{op['lambda_max']:.4g} 1/s); motion scaled back, output 'saturated' set",
+                     Fmi2Status.warning)
+        self._warned_saturation = sat
+        self._update_outputs(q)
+        self.saturated = sat
+        return True
+
+    # -- FMU state: the registered variables plus the NumPy state vector -----------------------------
+    def _get_fmu_state(self):
+        state = super()._get_fmu_state()
+        if self._runtime is not None:
+            state["_z"] = [float(x) for x in self._runtime.z]
+        state["_warned_range"] = self._warned_range
+        state["_warned_saturation"] = self._warned_saturation
+        return state
+
+    def _set_fmu_state(self, state):
+        state = dict(state)
+        z = state.pop("_z", None)
+        super()._set_fmu_state(state)
+        if z is not None and self._runtime is not None:
+            self._runtime.z = np.array(z, dtype=float)

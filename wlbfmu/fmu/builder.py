@@ -1,0 +1,211 @@
+"""Build the bearing FMU: operating table (solver), NumPy run time and pythonfmu slave.
+
+``build_fmu`` stages ``<module>.py`` (the slave of ``fmus/wlbfmu_bearing.py``, renamed for a
+custom model name), ``<module>_runtime.py`` (:mod:`wlbfmu.fmu.runtime`) and ``wlbfmu_table.npz``,
+runs ``python -m pythonfmu build`` in a subprocess (pythonfmu imports the script and edits
+``sys.path``; a child process keeps that out of ours), then adds the units pythonfmu 0.7 cannot
+write (``UnitDefinitions``, ``unit``/``displayUnit`` per variable) to ``modelDescription.xml``
+and writes ``<model>_OspModelDescription.xml`` beside the FMU.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import zipfile
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+from solver.errors import InputError
+
+from ..errors import BearingError
+from ..table import OperatingTable, save_table
+
+__all__ = ["BuildResult", "FmuBuildError", "build_fmu", "slave_template"]
+
+DEFAULT_NAME = "WlbfmuBearing"
+TEMPLATE_MODULE = "wlbfmu_bearing"
+TEMPLATE_CLASS = "WlbfmuBearing"
+_NAME = re.compile(r"^[A-Z][A-Za-z0-9]{0,62}$")
+
+#: Units: name → (SI base-unit exponents, factor to SI). FMI 2.0 BaseUnit attributes.
+UNITS = {
+    "N": ({"kg": 1, "m": 1, "s": -2}, 1.0),
+    "rpm": ({"rad": 1, "s": -1}, math.pi / 30.0),
+    "m": ({"m": 1}, 1.0),
+    "m/s": ({"m": 1, "s": -1}, 1.0),
+    "m/s2": ({"m": 1, "s": -2}, 1.0),
+    "1/s": ({"s": -1}, 1.0),
+    "Hz": ({"s": -1}, 1.0),
+    "rad": ({"rad": 1}, 1.0),
+    "N/m": ({"kg": 1, "s": -2}, 1.0),
+    "N.m": ({"kg": 1, "m": 2, "s": -2}, 1.0),
+    "kg": ({"kg": 1}, 1.0),
+    "s": ({"s": 1}, 1.0),
+}
+#: Display units: unit → [(display name, factor)], value_display = factor · value.
+DISPLAY = {"rad": [("deg", 180.0 / math.pi)], "m": [("um", 1e6)]}
+#: Variable → unit (variables not listed are dimensionless).
+VARIABLE_UNITS = {
+    "W": "N", "n": "rpm", "m_j": "kg", "m_b": "kg", "k_s": "N/m", "excitation_period": "s",
+    "saturation_limit": "m", "xi": "m", "kappa": "m", "zeta": "m", "v_xi": "m/s", "v_kappa": "m/s",
+    "v_zeta": "m/s", "a_xi": "m/s2", "a_kappa": "m/s2", "a_zeta": "m/s2", "q": "m", "lambda_max": "1/s",
+    "frequency": "Hz", "attitude": "rad", "h_min": "m", "contact_load": "N", "k_c": "N/m",
+    "friction_force": "N", "friction_torque": "N.m",
+}
+DISPLAY_OF = {"attitude": "deg", "h_min": "um"}
+#: OSP-IS variable groups: (group type, group name, variables).
+OSP_GROUPS = (
+    ("Force", "bearing_load", ("W",)),
+    ("AngularVelocity", "shaft_speed", ("n",)),
+    ("Torque", "friction_torque", ("friction_torque",)),
+    ("Force", "friction_force", ("friction_force",)),
+    ("LinearDisplacement", "journal_displacement", ("xi", "kappa")),
+    ("LinearVelocity", "journal_velocity", ("v_xi", "v_kappa")),
+    ("LinearAcceleration", "journal_acceleration", ("a_xi", "a_kappa")),
+    ("Generic", "stability", ("lambda_max", "frequency", "stable")),
+)
+OSP_NS = "https://open-simulation-platform.com/OspModelDescription/1.0.0"
+OSP_BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+
+
+class FmuBuildError(BearingError, RuntimeError):
+    """pythonfmu could not build the FMU (its output is in the message)."""
+
+
+@dataclass(frozen=True)
+class BuildResult:
+    """What ``build_fmu`` wrote.
+
+    Attributes
+    ----------
+    fmu : Path
+    osp_description : Path
+        ``<model>_OspModelDescription.xml`` beside the FMU.
+    table_seconds, pack_seconds : float
+        Wall time of the table build and of packing [s].
+    """
+
+    fmu: Path
+    osp_description: Path
+    table_seconds: float
+    pack_seconds: float
+
+
+def slave_template() -> str:
+    """Source of the slave script ``fmus/wlbfmu_bearing.py`` (installed or from the checkout)."""
+    try:
+        return (resources.files("wlbfmu.fmu.definitions") / f"{TEMPLATE_MODULE}.py").read_text()
+    except ModuleNotFoundError:  # editable install: the definitions live in the repository's fmus/
+        return (Path(__file__).resolve().parents[2] / "fmus" / f"{TEMPLATE_MODULE}.py").read_text()
+
+
+def _module_name(model: str) -> str:
+    return "wlbfmu_" + re.sub(r"(?<!^)(?=[A-Z])", "_", model).lower().removeprefix("wlbfmu_")
+
+
+def build_fmu(table: OperatingTable, out: str | Path = "fmus/build", name: str = DEFAULT_NAME) -> BuildResult:
+    """Pack an FMU around ``table``.
+
+    Parameters
+    ----------
+    table : OperatingTable
+        From :func:`wlbfmu.table.build_table`.
+    out : path
+        Destination folder (created).
+    name : str
+        Model name (= modelIdentifier and FMU file name): a letter then letters and digits. The
+        slave module is named after it, so FMUs of different names load side by side.
+    """
+    if not _NAME.match(name):
+        raise InputError("name", name, "a model name: a capital letter, then letters or digits (≤ 63)")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    module = TEMPLATE_MODULE if name == DEFAULT_NAME else _module_name(name)
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="wlbfmu_build_") as tmp:
+        stage = Path(tmp)
+        script = stage / f"{module}.py"
+        script.write_text(slave_template().replace(f"class {TEMPLATE_CLASS}(", f"class {name}("))
+        runtime = stage / f"{module}_runtime.py"
+        shutil.copy2(Path(__file__).with_name("runtime.py"), runtime)
+        npz = save_table(table, stage / "wlbfmu_table.npz")
+        cmd = [sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(stage / "fmu"),
+               "--handle-state", "--serialize-state", str(runtime), str(npz)]
+        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=stage, check=False)
+        built = stage / "fmu" / f"{name}.fmu"
+        if proc.returncode != 0 or not built.is_file():
+            raise FmuBuildError(f"pythonfmu build failed (exit {proc.returncode}): "
+                                f"{(proc.stderr or proc.stdout).strip()[-2000:]}")
+        fmu = out / f"{name}.fmu"
+        _add_units(built, fmu)
+    osp = write_osp_description(out / f"{name}_OspModelDescription.xml")
+    return BuildResult(fmu, osp, float(table.meta.get("build_seconds", math.nan)), time.perf_counter() - t0)
+
+
+def _unit_definitions() -> ET.Element:
+    defs = ET.Element("UnitDefinitions")
+    for unit, (exps, factor) in UNITS.items():
+        u = ET.SubElement(defs, "Unit", name=unit)
+        attrs = {k: str(v) for k, v in exps.items()}
+        if factor != 1.0:
+            attrs["factor"] = repr(factor)
+        ET.SubElement(u, "BaseUnit", attrs)
+        for disp, f in DISPLAY.get(unit, []):
+            ET.SubElement(u, "DisplayUnit", name=disp, factor=repr(f))
+    return defs
+
+
+def _add_units(src: Path, dest: Path) -> None:
+    """Copy the FMU, adding UnitDefinitions and per-variable units to modelDescription.xml."""
+    with zipfile.ZipFile(src) as zin:
+        root = ET.fromstring(zin.read("modelDescription.xml"))
+        cs = root.find("CoSimulation")
+        index = list(root).index(cs) + 1 if cs is not None else 0
+        root.insert(index, _unit_definitions())
+        for sv in root.iter("ScalarVariable"):
+            unit = VARIABLE_UNITS.get(sv.get("name"))
+            real = sv.find("Real")
+            if unit and real is not None:
+                real.set("unit", unit)
+                if sv.get("name") in DISPLAY_OF:
+                    real.set("displayUnit", DISPLAY_OF[sv.get("name")])
+        ET.indent(root)
+        xml = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+        with zipfile.ZipFile(dest, "w", zipfile.ZIP_DEFLATED) as zout:
+            for item in zin.infolist():
+                data = xml if item.filename == "modelDescription.xml" else zin.read(item.filename)
+                zout.writestr(item, data)
+
+
+def write_osp_description(path: str | Path) -> Path:
+    """OSP-IS model description: units and variable groups (load, speed, torque, motion)."""
+    ET.register_namespace("", OSP_NS)
+    root = ET.Element(f"{{{OSP_NS}}}OspModelDescription", version="1.0")
+    defs = ET.SubElement(root, f"{{{OSP_NS}}}UnitDefinitions")
+    used = {VARIABLE_UNITS[v] for _, _, vs in OSP_GROUPS for v in vs if v in VARIABLE_UNITS}
+    for unit in sorted(used):
+        exps, factor = UNITS[unit]
+        u = ET.SubElement(defs, f"{{{OSP_NS}}}Unit", name=unit)
+        attrs = {b: str(exps.get(b, 0)) for b in OSP_BASE}
+        attrs.update(factor=repr(factor), offset="0.0")
+        ET.SubElement(u, f"{{{OSP_NS}}}BaseUnit", attrs)
+    groups = ET.SubElement(root, f"{{{OSP_NS}}}VariableGroups")
+    for kind, name, variables in OSP_GROUPS:
+        g = ET.SubElement(groups, f"{{{OSP_NS}}}{kind}", name=name)
+        for v in variables:
+            attrs = {"ref": v}
+            if v in VARIABLE_UNITS:
+                attrs["unit"] = VARIABLE_UNITS[v]
+            ET.SubElement(g, f"{{{OSP_NS}}}Variable", attrs)
+    ET.indent(root)
+    path = Path(path)
+    path.write_bytes(ET.tostring(root, encoding="utf-8", xml_declaration=True))
+    return path

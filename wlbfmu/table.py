@@ -1,0 +1,155 @@
+"""Operating-state tables over (W, n): what the FMU interpolates at run time.
+
+``build_table`` solves the steady point (MODEL.md §1 steps 1–4) at every node of a load × speed
+grid — lines along load at each speed, warm-started, on any executor — and ``save_table`` writes
+it as ``.npz`` (plain arrays plus a JSON metadata string; no pickle). The field order is
+:data:`wlbfmu.fmu.runtime.FIELDS`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from solver.errors import InputError, check_finite
+from solver.params import Bearing
+from solver.sweep import Case, Line, PointRecord, run_lines
+
+from .errors import TableError
+from .fmu.runtime import FIELDS
+
+__all__ = ["OperatingTable", "build_table", "load_table", "save_table", "table_nodes"]
+
+RPM = math.pi / 30.0
+TABLE_FORMAT = 1
+
+
+@dataclass(frozen=True, eq=False)
+class OperatingTable:
+    """Steady operating state on a (W, ω) grid.
+
+    Attributes
+    ----------
+    loads : ndarray (nL,)
+        [N], rising.
+    speeds : ndarray (nS,)
+        [rad/s], rising, > 0.
+    data : ndarray (nL, nS, len(FIELDS))
+        SI values of :data:`FIELDS` (attitude [rad], h_min [m], contact load [N], k_c [N/m],
+        k [N/m], b [N·s/m], viscous friction [N]).
+    meta : dict
+        Configuration, dynamics defaults, geometry needed at run time, build facts.
+    """
+
+    loads: np.ndarray
+    speeds: np.ndarray
+    data: np.ndarray
+    meta: dict
+
+    def field(self, name: str) -> np.ndarray:
+        """One field as an (nL, nS) array."""
+        return self.data[..., FIELDS.index(name)]
+
+
+def table_nodes(load_range: tuple[float, float, int], speed_range_rpm: tuple[float, float, int]
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Load nodes (evenly spaced) [N] and speed nodes (log-spaced) [rad/s]."""
+    lo, hi, n = load_range
+    check_finite("loads.start", lo, 0.0, 1e8, lo_open=True, unit="N")
+    check_finite("loads.stop", hi, lo, 1e8, lo_open=True, unit="N")
+    slo, shi, ns = speed_range_rpm
+    check_finite("speeds.start", slo, 0.0, 9.5e5, lo_open=True, unit="r/min")
+    check_finite("speeds.stop", shi, slo, 9.5e5, lo_open=True, unit="r/min")
+    for name, count in (("loads.N", n), ("speeds.N", ns)):
+        if int(count) != count or count < 2:
+            raise InputError(name, count, "an integer ≥ 2")
+    return np.linspace(lo, hi, int(n)), np.geomspace(slo, shi, int(ns)) * RPM
+
+
+def _row(rec: PointRecord) -> list[float]:
+    k, b = rec.k, rec.b
+    return [rec.eccentricity, rec.attitude, rec.h_min, rec.contact_load, rec.contact_fraction,
+            rec.contact_stiffness, k[0, 0], k[0, 1], k[1, 0], k[1, 1], b[0, 0], b[0, 1], b[1, 0], b[1, 1],
+            rec.viscous_friction]
+
+
+def build_table(bearing: Bearing, loads: Sequence[float], speeds: Sequence[float],
+                pool: Executor | None = None, progress: Callable[[int, int], None] | None = None,
+                config: dict[str, Any] | None = None) -> OperatingTable:
+    """Solve every (W, ω) node.
+
+    Parameters
+    ----------
+    bearing : Bearing
+    loads : sequence of float
+        Rising loads [N].
+    speeds : sequence of float
+        Rising speeds [rad/s].
+    pool : Executor, optional
+    progress : callable(done, total), optional
+    config : dict, optional
+        The resolved configuration (``config_to_dict``) to record in the metadata.
+
+    Raises
+    ------
+    TableError
+        Some nodes did not converge (all of them are listed); a table with holes is not built.
+    """
+    loads = np.asarray(loads, float)
+    speeds = np.asarray(speeds, float)
+    lines = [Line(tuple(Case(bearing, float(w), float(s)) for w in loads), (), j)
+             for j, s in enumerate(speeds)]
+    t0 = time.perf_counter()
+    results = run_lines(lines, pool, progress)
+    seconds = time.perf_counter() - t0
+    data = np.empty((loads.size, speeds.size, len(FIELDS)))
+    failed = []
+    for j, recs in enumerate(results):
+        for i, rec in enumerate(recs):
+            if not rec.converged:
+                failed.append(f"W = {loads[i]:g} N, n = {speeds[j] / RPM:g} r/min: {rec.message}")
+            data[i, j] = _row(rec)
+    if failed:
+        raise TableError(f"{len(failed)} of {data.shape[0] * data.shape[1]} table nodes did not converge; "
+                         "narrow the ranges or refine tolerances: " + "; ".join(failed))
+    d, g = bearing.dynamics, bearing.geometry
+    meta = {
+        "format": TABLE_FORMAT,
+        "fields": list(FIELDS),
+        "units": {"loads": "N", "speeds": "rad/s", "eccentricity": "-", "attitude": "rad", "h_min": "m",
+                  "contact_load": "N", "contact_fraction": "-", "k_c": "N/m", "k": "N/m", "b": "N*s/m",
+                  "viscous_friction": "N"},
+        "dynamics": {"mu_c": d.friction, "m_j": d.journal_mass, "m_b": d.bush_mass,
+                     "k_s": d.support_stiffness, "delta": d.damping_ratio},
+        "geometry": {"radius": g.radius, "clearance": g.clearance, "length": g.length},
+        "regime": {"hydrodynamic": bearing.regime.hydrodynamic, "boundary": bearing.regime.boundary},
+        "config": config or {},
+        "build_seconds": seconds,
+        "nodes": int(loads.size * speeds.size),
+    }
+    return OperatingTable(loads, speeds, data, meta)
+
+
+def save_table(table: OperatingTable, path: str | Path) -> Path:
+    """Write ``.npz``: ``loads``, ``speeds``, ``data`` and ``meta`` (a JSON string); no pickle."""
+    path = Path(path)
+    np.savez_compressed(path, loads=table.loads, speeds=table.speeds, data=table.data,
+                        meta=np.array(json.dumps(table.meta)))
+    return path
+
+
+def load_table(path: str | Path) -> OperatingTable:
+    """Read a table written by :func:`save_table` (``allow_pickle=False``)."""
+    try:
+        with np.load(Path(path), allow_pickle=False) as z:
+            return OperatingTable(z["loads"], z["speeds"], z["data"], json.loads(str(z["meta"])))
+    except (OSError, KeyError, ValueError) as exc:
+        raise TableError(f"{path}: not a wlbfmu table ({exc})") from None
