@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from solver import Bearing, FilmProblem, OperatingPoint, solve_equilibrium
@@ -24,3 +26,55 @@ def table3_equilibrium(default_bearing, default_problem):
     """(Equilibrium, FilmState) of the default bearing at W = 2500 N, n = 400 r/min."""
     op = OperatingPoint.from_rpm(TABLE3_LOAD, TABLE3_RPM)
     return solve_equilibrium(default_bearing, op, problem=default_problem)
+
+
+# --- the bearing FMU (issue 4): one coarse build per session -------------------------------
+
+#: Grid and table of the test FMU: coarse so the session build takes seconds. The tests compare
+#: the FMU with the library on this same configuration, so resolution does not enter them.
+FMU_OVERRIDES = ("grid.n_theta=64", "grid.n_axial=15")
+FMU_LOADS = (1000.0, 8000.0, 8)  # N: start, stop, count
+FMU_SPEEDS = (20.0, 2000.0, 10)  # r/min: start, stop, count (log-spaced)
+
+
+@pytest.fixture(scope="session")
+def fmu_bearing() -> Bearing:
+    from wlbfmu import load_config
+
+    return load_config(overrides=list(FMU_OVERRIDES))
+
+
+@pytest.fixture(scope="session")
+def fmu_table(fmu_bearing):
+    from wlbfmu.table import build_table, table_nodes
+
+    loads, speeds = table_nodes(FMU_LOADS, FMU_SPEEDS)
+    return build_table(fmu_bearing, loads, speeds)
+
+
+@pytest.fixture(scope="session")
+def fmu_build(fmu_table, tmp_path_factory):
+    pytest.importorskip("pythonfmu")
+    from wlbfmu.fmu.builder import build_fmu
+    from wlbfmu.table import save_table
+
+    out = tmp_path_factory.mktemp("fmu")
+    save_table(fmu_table, out / "table.npz")
+    return build_fmu(fmu_table, out)
+
+
+@pytest.fixture(scope="session")
+def bearing_fmu(fmu_build):
+    """Path of the built test FMU (model WlbfmuBearing)."""
+    return fmu_build.fmu
+
+
+@pytest.fixture(scope="session")
+def bearing_fmu_reference(fmu_build):
+    """The FMU run time's own outputs at W = 2500 N, n = 400 r/min with default parameters."""
+    from wlbfmu.fmu.runtime import BearingRuntime, OperatingTable
+
+    rt = BearingRuntime(OperatingTable.from_npz(fmu_build.fmu.parent / "table.npz"))
+    d = rt.table.meta["dynamics"]
+    op = rt.prepare(2500.0, 400.0 * math.pi / 30, d["m_j"], d["m_b"], d["k_s"], d["delta"], d["mu_c"])
+    return {"lambda_max": op["lambda_max"], "eccentricity": op["state"].values["eccentricity"]}

@@ -1,5 +1,5 @@
 """The ``wlbfmu`` command line: ``point``, ``eig``, ``map``, ``sweep speed``, ``simulate``,
-``config``.
+``build``, ``config``.
 
 Each subcommand is a module with ``add_parser(subparsers, parents)`` and ``run(args) -> int``;
 heavy imports (the numerical core) happen inside ``run``. Exit status: 0 success, 2 usage or
@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from wlbfmu import __version__
 
 from . import _common
+from . import build as build_cmd
 from . import config as config_cmd
 from . import eig as eig_cmd
 from . import map as map_cmd
@@ -37,7 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     parents = [_common.config_options()]
-    for module in (point_cmd, eig_cmd, map_cmd, sweep_cmd, simulate_cmd, config_cmd):
+    for module in (point_cmd, eig_cmd, map_cmd, sweep_cmd, simulate_cmd, build_cmd, config_cmd):
         module.add_parser(sub, parents)
     return parser
 

@@ -39,6 +39,10 @@ FIELDS = (
 #: Fields interpolated as log1p(x / scale): they span decades towards lift-off and are ≥ 0.
 LOG_FIELDS = {"contact_load": 1e-3, "contact_fraction": 1e-9, "k_c": 1.0}
 RPM = math.pi / 30.0
+#: Tolerance [sample intervals] for a time to count as on the excitation's sample grid.
+GRID_SNAP = 1e-6
+#: Sub-step discretisations kept per operating point before the cache is cleared.
+MAX_CACHED_STEPS = 256
 
 
 # --- monotone cubic interpolation (Fritsch–Butland / PCHIP, as scipy.interpolate) ---------
@@ -363,14 +367,25 @@ class BearingRuntime:
         return self.excitation
 
     # -- stepping ----------------------------------------------------------------------------------
+    def _segment(self, h: float):
+        """(Φ, Γ0, Γ1) of one sub-step of length h [s] (cached per operating point)."""
+        key = ("seg", h)
+        cached = self._step_cache.get(key)
+        if cached is None:
+            if len(self._step_cache) > MAX_CACHED_STEPS:
+                self._step_cache.clear()
+            cached = discretise(self._op["A"], self._op["b"], h)
+            self._step_cache[key] = cached
+        return cached
+
     def _propagator(self, H: float, m: int):
-        key = (H, m)
+        """(Φᵐ, G) for m equal sub-steps of H/m: z_m = Φᵐ z_0 + G [u_0 … u_m]."""
+        key = ("uniform", H, m)
         cached = self._step_cache.get(key)
         if cached is not None:
             return cached
-        op = self._op
-        Phi, G0, G1 = discretise(op["A"], op["b"], H / m)
-        # z_m = Φ^m z_0 + Σ_k Φ^{m−1−k} (Γ0 u_k + Γ1 (u_{k+1} − u_k)) = P z_0 + G u
+        Phi, G0, G1 = self._segment(H / m)
+        # z_m = Σ_k Φ^{m−1−k} (Γ0 u_k + Γ1 (u_{k+1} − u_k)) + Φ^m z_0
         G = np.zeros((6, m + 1))
         P = np.eye(6)
         for k in range(m - 1, -1, -1):  # P = Φ^{m−1−k}
@@ -381,17 +396,33 @@ class BearingRuntime:
         return P, G
 
     def advance(self, t: float, H: float, q_scale: float) -> float:
-        """Advance the state over [t, t + H] [s]; returns q(t + H) [m] (0 when off)."""
+        """Advance the state over [t, t + H] [s]; returns q(t + H) [m] (0 when off).
+
+        q(t) is linear between its samples, so the step is split at the sample times inside it
+        and every piece is integrated exactly (first-order hold). When the step starts and ends
+        on the sample grid (the usual fixed-step case) the pieces are equal and one cached
+        product does the whole step.
+        """
         exc = self.excitation
-        rate = exc.rate if (exc is not None and q_scale != 0.0) else 1.0 / H
-        m = max(1, math.ceil(H * rate - 1e-9))
-        P, G = self._propagator(H, m)
-        if exc is not None and q_scale != 0.0:
-            u = q_scale * exc.at(t + H * np.arange(m + 1) / m)
+        if exc is None or q_scale == 0.0:
+            P, _ = self._propagator(H, 1)
+            self.z = P @ self.z
+            return 0.0
+        a, b = t * exc.rate, (t + H) * exc.rate  # step ends in sample units
+        k0 = math.floor(a + GRID_SNAP) + 1
+        k1 = math.ceil(b - GRID_SNAP) - 1
+        inner = np.arange(k0, k1 + 1) / exc.rate if k1 >= k0 else np.empty(0)
+        times = np.concatenate([[t], inner, [t + H]])
+        u = q_scale * exc.at(times)
+        on_grid = abs(a - round(a)) < GRID_SNAP and abs(b - round(b)) < GRID_SNAP
+        if on_grid:
+            P, G = self._propagator(H, times.size - 1)
             self.z = P @ self.z + G @ u
-            return float(u[-1])
-        self.z = P @ self.z
-        return 0.0
+        else:
+            for i in range(times.size - 1):
+                Phi, G0, G1 = self._segment(float(times[i + 1] - times[i]))
+                self.z = Phi @ self.z + G0 * u[i] + G1 * (u[i + 1] - u[i])
+        return float(u[-1])
 
     def outputs(self, q: float) -> dict:
         """x, v, a of (ξ, κ, ζ) [m, m/s, m/s²] from the state and the current q."""
