@@ -29,6 +29,10 @@ RPM = math.pi / 30.0
 OUT = {"causality": Fmi2Causality.output, "initial": Fmi2Initial.exact}
 #: Boolean and Integer outputs change only at communication points.
 DISCRETE = {**OUT, "variability": Fmi2Variability.discrete}
+#: Inputs and parameters checked before each step: (name, lowest, highest) valid value.
+CHECKED = (("W", 0.0, 1e8), ("n", 0.0, 1e6), ("mu_c", 0.0, 2.0), ("m_j", 1e-9, 1e9), ("m_b", 1e-9, 1e9),
+           ("k_s", 1e-9, 1e15), ("delta", 0.0, 10.0), ("excitation_scale", 0.0, 1e6),
+           ("excitation_period", 1e-3, 1e4), ("saturation_limit", 0.0, 1.0))
 #: (name, description, start) of the Real parameters; the starts are replaced from the table.
 PARAMETERS = (
     ("mu_c", "boundary friction coefficient mu_c [-] (enters only K of Eq. 31)", 0.2, "tunable"),
@@ -90,7 +94,8 @@ class WlbfmuBearing(Fmi2Slave):
         self._runtime = None
         self._warned_range = False
         self._warned_saturation = False
-        self._error = ""
+        self._checked = None
+        self._real_getters = None
         table = Path(self.resources or ".") / TABLE_FILE
         if table.is_file():  # read-only: at build time the resources folder is pythonfmu's temp copy
             self._runtime = rt.BearingRuntime(rt.OperatingTable.from_npz(table))
@@ -125,10 +130,15 @@ class WlbfmuBearing(Fmi2Slave):
 
     # -- checks --------------------------------------------------------------------------------------
     def _check(self) -> str:
-        for name, lo, hi in (("W", 0.0, 1e8), ("n", 0.0, 1e6), ("mu_c", 0.0, 2.0), ("m_j", 1e-9, 1e9),
-                             ("m_b", 1e-9, 1e9), ("k_s", 1e-9, 1e15), ("delta", 0.0, 10.0),
-                             ("excitation_scale", 0.0, 1e6), ("excitation_period", 1e-3, 1e4),
-                             ("saturation_limit", 0.0, 1.0)):
+        key = tuple(getattr(self, name) for name, _, _ in CHECKED)
+        if key == self._checked:
+            return ""  # unchanged since the last good check
+        problem = self._check_values()
+        self._checked = None if problem else key
+        return problem
+
+    def _check_values(self) -> str:
+        for name, lo, hi in CHECKED:
             v = getattr(self, name)
             if not (isinstance(v, float | int) and math.isfinite(v) and lo <= v <= hi):
                 return f"{name} = {v!r} is invalid: expected a finite number in [{lo:g}, {hi:g}]"
@@ -146,10 +156,8 @@ class WlbfmuBearing(Fmi2Slave):
         op = self._prepare()
         st = op["state"]
         v = st.values
-        out = r.outputs(q)
-        self.xi, self.kappa, self.zeta = (float(x) for x in out["x"])
-        self.v_xi, self.v_kappa, self.v_zeta = (float(x) for x in out["v"])
-        self.a_xi, self.a_kappa, self.a_zeta = (float(x) for x in out["a"])
+        (self.xi, self.kappa, self.zeta, self.v_xi, self.v_kappa, self.v_zeta,
+         self.a_xi, self.a_kappa, self.a_zeta) = r.outputs(q)
         self.q = q
         self.lambda_max = op["lambda_max"]
         self.frequency = op["frequency"]
@@ -201,6 +209,17 @@ class WlbfmuBearing(Fmi2Slave):
         self._update_outputs(q)
         self.saturated = sat
         return True
+
+    # -- fast getters: the importer reads every output each step ------------------------------------
+    def get_real(self, vrs):
+        getters = self._real_getters
+        if getters is None:
+            getters = {vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real)}
+            self._real_getters = getters
+        try:
+            return [float(getters[vr]()) for vr in vrs]
+        except KeyError:  # not a Real: let the base class report it
+            return super().get_real(vrs)
 
     # -- FMU state: the registered variables plus the NumPy state vector -----------------------------
     def _get_fmu_state(self):

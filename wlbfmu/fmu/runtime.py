@@ -297,7 +297,15 @@ class Excitation:
         spec = np.zeros(n // 2 + 1, complex)
         spec[k] = 0.5 * n * amp * np.exp(1j * phases)
         self.q = np.fft.irfft(spec, n)
+        self._wrapped = np.concatenate([self.q, self.q])  # slices across the period end
         self.rms = float(np.sqrt(np.mean(self.q**2)))
+
+    def samples(self, first: int, count: int) -> np.ndarray:
+        """``count`` consecutive samples from sample index ``first`` (periodic) [m]."""
+        i = first % self.n
+        if count <= self.n:
+            return self._wrapped[i:i + count]
+        return self.q[(i + np.arange(count)) % self.n]
 
     def at(self, t: np.ndarray) -> np.ndarray:
         """q at times t [s] (linear between samples, periodic with the record) [m]."""
@@ -352,8 +360,10 @@ class BearingRuntime:
         A[3:, 3:] = -Minv[:, None] * C
         f = forcing(kc, phi, mu)
         bvec = np.concatenate([np.zeros(3), Minv * f])
+        # accelerations: a = M⁻¹ (f q − K x − C v) = A[3:] z + b[3:] q
         self._op = {"state": st, "M": M, "C": C, "K": K, "f": f, "A": A, "b": bvec, "Minv": Minv,
-                    "eigenvalues": tau, "lambda_max": lam, "frequency": freq}
+                    "eigenvalues": tau, "lambda_max": lam, "frequency": freq,
+                    "acc": A[3:].copy(), "acc_q": bvec[3:].copy()}
         self._key = key
         self._step_cache = {}
         return self._op
@@ -409,31 +419,32 @@ class BearingRuntime:
             self.z = P @ self.z
             return 0.0
         a, b = t * exc.rate, (t + H) * exc.rate  # step ends in sample units
+        ra, rb = round(a), round(b)
+        if abs(a - ra) < GRID_SNAP and abs(b - rb) < GRID_SNAP and rb > ra:
+            # on the sample grid: equal pieces of one sample, one cached product
+            P, G = self._propagator(H, rb - ra)
+            u = q_scale * exc.samples(ra, rb - ra + 1)
+            self.z = P @ self.z + G @ u
+            return float(u[-1])
         k0 = math.floor(a + GRID_SNAP) + 1
         k1 = math.ceil(b - GRID_SNAP) - 1
         inner = np.arange(k0, k1 + 1) / exc.rate if k1 >= k0 else np.empty(0)
         times = np.concatenate([[t], inner, [t + H]])
         u = q_scale * exc.at(times)
-        on_grid = abs(a - round(a)) < GRID_SNAP and abs(b - round(b)) < GRID_SNAP
-        if on_grid:
-            P, G = self._propagator(H, times.size - 1)
-            self.z = P @ self.z + G @ u
-        else:
-            for i in range(times.size - 1):
-                Phi, G0, G1 = self._segment(float(times[i + 1] - times[i]))
-                self.z = Phi @ self.z + G0 * u[i] + G1 * (u[i + 1] - u[i])
+        for i in range(times.size - 1):
+            Phi, G0, G1 = self._segment(float(times[i + 1] - times[i]))
+            self.z = Phi @ self.z + G0 * u[i] + G1 * (u[i + 1] - u[i])
         return float(u[-1])
 
-    def outputs(self, q: float) -> dict:
-        """x, v, a of (ξ, κ, ζ) [m, m/s, m/s²] from the state and the current q."""
+    def outputs(self, q: float) -> list[float]:
+        """x, v, a of (ξ, κ, ζ) [m, m/s, m/s²] from the state and the current q, as 9 floats."""
         op = self._op
-        x, v = self.z[:3], self.z[3:]
-        a = op["Minv"] * (op["f"] * q - op["C"] @ v - op["K"] @ x)
-        return {"x": x.copy(), "v": v.copy(), "a": a}
+        return [*self.z.tolist(), *(op["acc"] @ self.z + op["acc_q"] * q).tolist()]
 
     def saturate(self, bound: float) -> bool:
         """Scale the state so that no displacement exceeds ``bound`` [m]; True if it did."""
-        peak = float(np.max(np.abs(self.z[:3])))
+        x0, x1, x2 = self.z[:3].tolist()
+        peak = max(abs(x0), abs(x1), abs(x2))
         if peak > bound:
             self.z = self.z * (bound / peak)
             return True
