@@ -32,7 +32,7 @@ DISCRETE = {**OUT, "variability": Fmi2Variability.discrete}
 #: Inputs and parameters checked before each step: (name, lowest, highest) valid value.
 CHECKED = (("W", 0.0, 1e8), ("n", 0.0, 1e6), ("mu_c", 0.0, 2.0), ("m_j", 1e-9, 1e9), ("m_b", 1e-9, 1e9),
            ("k_s", 1e-9, 1e15), ("delta", 0.0, 10.0), ("excitation_scale", 0.0, 1e6),
-           ("excitation_period", 1e-3, 1e4), ("saturation_limit", 0.0, 1.0))
+           ("excitation_period", 1e-3, 1e4), ("saturation_limit", 0.0, 1.0), ("update_tolerance", 0.0, 0.1))
 #: (name, description, start) of the Real parameters; the starts are replaced from the table.
 PARAMETERS = (
     ("mu_c", "boundary friction coefficient mu_c [-] (enters only K of Eq. 31)", 0.2, "tunable"),
@@ -44,6 +44,8 @@ PARAMETERS = (
     ("excitation_period", "length of the periodic q(t) record [s]", 2.0, "fixed"),
     ("saturation_limit", "bound on |xi|, |kappa|, |zeta| of the linear model [m] (0: radial clearance)",
      0.0, "fixed"),
+    ("update_tolerance", "relative change of W or n that triggers a new operating point [-] "
+     "(0: any change; noise below it is held)", 0.0, "tunable"),
 )
 REAL_OUTPUTS = (
     ("xi", "journal displacement along the load (down) about the equilibrium [m]"),
@@ -149,7 +151,7 @@ class WlbfmuBearing(Fmi2Slave):
     # -- outputs -------------------------------------------------------------------------------------
     def _prepare(self) -> dict:
         return self._runtime.prepare(float(self.W), float(self.n) * RPM, self.m_j, self.m_b, self.k_s,
-                                     self.delta, self.mu_c)
+                                     self.delta, self.mu_c, self.update_tolerance)
 
     def _update_outputs(self, q: float) -> None:
         r = self._runtime

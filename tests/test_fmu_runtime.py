@@ -81,3 +81,19 @@ def test_excitation_is_the_solvers():
         assert got.rms == pytest.approx(ref.rms, rel=1e-12)
         t = np.array([0.0, 1.23e-4, 0.25, 0.4999])
         np.testing.assert_allclose(got.at(t), ref.q_at(t), rtol=1e-12, atol=1e-20)
+
+
+def test_batched_propagator_equals_stepping_piece_by_piece():
+    """z_m = Φᵐ z_0 + G u (doubling powers) against m explicit FOH steps."""
+    M, C, K = system_matrices(K_T3, B_T3, KC_T3, 0.0, Dynamics(), 0.3)
+    A, b = state_space(M, C, K, forcing_direction(KC_T3, 0.0, 0.3))
+    r = rt.BearingRuntime.__new__(rt.BearingRuntime)
+    r._op, r._step_cache = {"A": A, "b": b}, {}
+    rng = np.random.default_rng(5)
+    z0, u = rng.normal(size=6) * 1e-6, rng.normal(size=8) * 1e-7
+    P, G = r._propagator(7e-4, 7)
+    Phi, G0, G1 = rt.discretise(A, b, 1e-4)
+    z = z0.copy()
+    for k in range(7):
+        z = Phi @ z + G0 * u[k] + G1 * (u[k + 1] - u[k])
+    np.testing.assert_allclose(P @ z0 + G @ u, z, rtol=1e-10, atol=1e-10 * np.abs(z).max())

@@ -13,8 +13,12 @@ all; the leaves subclass the matching built-in (``ValueError``, ``RuntimeError``
     │   │                                ``.reached`` (the last iterate, ``success=False``)
     │   ├── ReynoldsConvergenceError     the mixed-lubrication film solve
     │   └── EquilibriumConvergenceError  the search for the journal position balancing the load
-    └── TableError(RuntimeError)      an operating table (FMU build) has nodes that did not
-                                      converge, or a file is not a readable table
+    ├── TableError(RuntimeError)      an operating table (FMU build) has nodes that did not
+    │                                 converge, or a file is not a readable table
+    └── CanBridgeError                the CAN bridge (wlbfmu.canbridge)
+        ├── MappingError(ValueError)  a --map is malformed, or names a message or signal the DBC
+        │                             lacks, or a unit it cannot convert (raised before any work)
+        └── FmuRunError(RuntimeError) the FMU cannot be loaded, or refused a step
 
 The command line maps :class:`InputError` (and so :class:`ConfigError`) to exit status 2 and
 :class:`ConvergenceError` and :class:`TableError` to exit status 3.
@@ -34,10 +38,13 @@ from solver.errors import (
 
 __all__ = [
     "BearingError",
+    "CanBridgeError",
     "ConfigError",
     "ConvergenceError",
     "EquilibriumConvergenceError",
+    "FmuRunError",
     "InputError",
+    "MappingError",
     "ReynoldsConvergenceError",
     "TableError",
 ]
@@ -67,3 +74,15 @@ class ConfigError(InputError):
 
 class TableError(BearingError, RuntimeError):
     """An operating table cannot be built (nodes did not converge) or read."""
+
+
+class CanBridgeError(BearingError):
+    """Base of the CAN bridge's errors."""
+
+
+class MappingError(CanBridgeError, ValueError):
+    """A signal mapping cannot be used (malformed, not in the DBC, unknown unit)."""
+
+
+class FmuRunError(CanBridgeError, RuntimeError):
+    """The FMU could not be loaded or stepped."""

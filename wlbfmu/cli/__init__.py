@@ -1,5 +1,5 @@
 """The ``wlbfmu`` command line: ``point``, ``eig``, ``map``, ``sweep speed``, ``simulate``,
-``build``, ``config``.
+``build``, ``replay``, ``monitor``, ``config``.
 
 Each subcommand is a module with ``add_parser(subparsers, parents)`` and ``run(args) -> int``;
 heavy imports (the numerical core) happen inside ``run``. Exit status: 0 success, 2 usage or
@@ -19,7 +19,9 @@ from . import build as build_cmd
 from . import config as config_cmd
 from . import eig as eig_cmd
 from . import map as map_cmd
+from . import monitor as monitor_cmd
 from . import point as point_cmd
+from . import replay as replay_cmd
 from . import simulate as simulate_cmd
 from . import sweep as sweep_cmd
 
@@ -38,7 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     parents = [_common.config_options()]
-    for module in (point_cmd, eig_cmd, map_cmd, sweep_cmd, simulate_cmd, build_cmd, config_cmd):
+    for module in (point_cmd, eig_cmd, map_cmd, sweep_cmd, simulate_cmd, build_cmd, replay_cmd, monitor_cmd,
+                   config_cmd):
         module.add_parser(sub, parents)
     return parser
 
@@ -65,11 +68,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
     except SystemExit as exc:  # --help, --version (0) and usage errors (2), already printed
         return exc.code if isinstance(exc.code, int) else EXIT_INPUT
-    from wlbfmu.errors import ConvergenceError, InputError, TableError
+    from wlbfmu.errors import CanBridgeError, ConvergenceError, FmuRunError, InputError, TableError
 
     try:
         return args.run(args)
-    except InputError as exc:
+    except (InputError, CanBridgeError) as exc:
+        if isinstance(exc, FmuRunError):
+            return _fail(exc, EXIT_CONVERGENCE)
         return _fail(exc, EXIT_INPUT)
     except (ConvergenceError, TableError) as exc:
         return _fail(exc, EXIT_CONVERGENCE)

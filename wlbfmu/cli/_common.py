@@ -88,3 +88,23 @@ def output_folder(path: str) -> Path:
         raise InputError("--out", path, "a folder (a file of that name exists)")
     out.mkdir(parents=True, exist_ok=True)
     return out
+
+
+def progress_ticker(label: str):
+    """A ``callback(frames, log_time)`` for work of unknown length (a log being read): a status
+    line on stderr when it is a terminal, at most every 0.2 s; silent otherwise."""
+    import sys
+    import time
+
+    tty = sys.stderr.isatty()
+    last = [0.0]
+
+    def update(frames: int, t: float) -> None:
+        now = time.perf_counter()
+        if not tty or now - last[0] < 0.2:
+            return
+        last[0] = now
+        sys.stderr.write(f"\r{label}: {frames} frames, log time {t:.1f} s")
+        sys.stderr.flush()
+
+    return update

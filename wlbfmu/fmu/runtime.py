@@ -226,48 +226,22 @@ def expm(A: np.ndarray) -> np.ndarray:
     return R
 
 
-def _balance(A: np.ndarray) -> np.ndarray:
-    """Power-of-two diagonal scaling D with D⁻¹AD balanced (Parlett–Reinsch); exact similarity."""
-    n = A.shape[0]
-    d = np.ones(n)
-    B = A.copy()
-    for _ in range(50):
-        done = True
-        for i in range(n):
-            c = np.abs(B[:, i]).sum() - abs(B[i, i])
-            r = np.abs(B[i, :]).sum() - abs(B[i, i])
-            if c == 0.0 or r == 0.0:
-                continue
-            f = 1.0
-            while c < r / 2.0:
-                c *= 2.0
-                r /= 2.0
-                f *= 2.0
-            while c >= r * 2.0:
-                c /= 2.0
-                r *= 2.0
-                f /= 2.0
-            if f != 1.0:
-                done = False
-                d[i] *= f
-                B[:, i] *= f
-                B[i, :] /= f
-        if done:
-            break
-    return d
-
-
 def discretise(A: np.ndarray, b: np.ndarray, h: float):
     """Φ, Γ0, Γ1 with z(t+h) = Φ z + Γ0 u(t) + Γ1 (u(t+h) − u(t)) for u linear over the step.
 
-    One exponential of the balanced Van Loan matrix [[A, b, 0], [0, 0, 1/h], [0, 0, 0]]·h.
+    One exponential of the Van Loan matrix [[A, b, 0], [0, 0, 1/h], [0, 0, 0]]·h. The velocity
+    rows are scaled by h first (an exact similarity, z = D z̃ with D = diag(1, h⁻¹)): in SI the
+    stiffness entries of A are ~1e7 times the others, and the scaled matrix keeps the small
+    entries of Φ (∂x/∂v ≈ h) to relative round-off without a general balancing pass per step.
     """
     n = A.shape[0]
+    half = n // 2
+    d = np.ones(n + 2)
+    d[half:n] = 1.0 / h  # velocities in units of displacement per step
     E = np.zeros((n + 2, n + 2))
     E[:n, :n] = A * h
     E[:n, n] = b * h
     E[n, n + 1] = 1.0
-    d = _balance(E)
     F = expm(E * d[None, :] / d[:, None])
     F = F * d[:, None] / d[None, :]
     return F[:n, :n], F[:n, n], F[:n, n + 1]
@@ -341,10 +315,20 @@ class BearingRuntime:
 
     # -- operating state and modes ---------------------------------------------------------------
     def prepare(self, load: float, speed: float, mj: float, mb: float, ks: float, delta: float,
-                mu: float) -> dict:
-        """Interpolate, assemble and analyse at (W [N], ω [rad/s]); cached on its arguments."""
+                mu: float, tolerance: float = 0.0) -> dict:
+        """Interpolate, assemble and analyse at (W [N], ω [rad/s]); cached on its arguments.
+
+        ``tolerance`` [-]: keep the cached operating point while W and ω each stay within this
+        relative distance of the point it was computed at (the dynamics parameters must match
+        exactly). Sensor noise then does not force a new interpolation, eigen-analysis and
+        discretisation at every step; 0 recomputes on any change.
+        """
         key = (load, speed, mj, mb, ks, delta, mu)
         if key == self._key:
+            return self._op
+        if (tolerance > 0.0 and self._key is not None and key[2:] == self._key[2:]
+                and abs(load - self._key[0]) <= tolerance * abs(self._key[0])
+                and abs(speed - self._key[1]) <= tolerance * abs(self._key[1])):
             return self._op
         st = self.table.evaluate(load, speed)
         v = st.values
@@ -389,19 +373,31 @@ class BearingRuntime:
         return cached
 
     def _propagator(self, H: float, m: int):
-        """(Φᵐ, G) for m equal sub-steps of H/m: z_m = Φᵐ z_0 + G [u_0 … u_m]."""
+        """(Φᵐ, G) for m equal sub-steps of H/m: z_m = Φᵐ z_0 + G [u_0 … u_m].
+
+        Segment k contributes Φ^{m−1−k} ((Γ0 − Γ1) u_k + Γ1 u_{k+1}), so column j of G is
+        Φ^{m−1−j}(Γ0 − Γ1) + Φ^{m−j} Γ1 (each term where its index is valid). The powers
+        Φ⁰ … Φ^{m−1} come from log2(m) batched products (doubling).
+        """
         key = ("uniform", H, m)
         cached = self._step_cache.get(key)
         if cached is not None:
             return cached
         Phi, G0, G1 = self._segment(H / m)
-        # z_m = Σ_k Φ^{m−1−k} (Γ0 u_k + Γ1 (u_{k+1} − u_k)) + Φ^m z_0
+        powers = np.empty((m, 6, 6))
+        powers[0] = np.eye(6)
+        have, block = 1, Phi
+        while have < m:
+            take = min(have, m - have)
+            powers[have:have + take] = powers[:take] @ block
+            have += take
+            block = block @ block
+        X = powers @ (G0 - G1)  # (m, 6): Φ^p (Γ0 − Γ1)
+        Y = powers @ G1  # (m, 6): Φ^p Γ1
         G = np.zeros((6, m + 1))
-        P = np.eye(6)
-        for k in range(m - 1, -1, -1):  # P = Φ^{m−1−k}
-            G[:, k] += P @ (G0 - G1)
-            G[:, k + 1] += P @ G1
-            P = Phi @ P
+        G[:, :m] += X[::-1].T  # j = 0 … m−1 ← p = m−1−j
+        G[:, 1:] += Y[::-1].T  # j = 1 … m ← p = m−j
+        P = powers[m - 1] @ Phi
         self._step_cache[key] = (P, G)
         return P, G
 

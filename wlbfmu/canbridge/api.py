@@ -1,0 +1,131 @@
+"""Replay a log or monitor a live bus through the bearing FMU: the two entry points."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from ..errors import InputError, MappingError
+from .decode import FrameDecoder
+from .mapping import DEFAULT_MAPS, parse_map, resolve_maps
+from .replay import LogSource, Replayer, ReplayResult, ReplaySettings, replay_frames, result_message
+from .runner import FmuRunner
+
+__all__ = ["DEFAULT_PARAMS", "load_dbc", "monitor_bus", "open_bus", "parse_bus", "prepare", "replay_log"]
+
+#: FMU parameters the bridge sets unless given: hold the operating point while W and n stay within
+#: 2 % of where it was computed. Rig sensor noise (±0.3 r/min at 20 r/min is 1.5 %) would
+#: otherwise force a new interpolation, eigen-analysis and discretisation at every step (≈ 0.8 ms
+#: against ≈ 0.06 ms); 2 % is the order of the table's own interpolation error.
+DEFAULT_PARAMS = {"update_tolerance": 0.02}
+
+
+def load_dbc(path: str | Path):
+    """Read a DBC (errors name the file)."""
+    import cantools
+
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("--dbc", str(path), "an existing DBC file")
+    try:
+        return cantools.database.load_file(str(path), database_format="dbc")
+    except Exception as exc:  # noqa: BLE001 - cantools raises several parse error types
+        raise InputError("--dbc", str(path), f"a valid DBC ({exc})") from None
+
+
+def parse_bus(text: str) -> tuple[str, str]:
+    """``INTERFACE:CHANNEL`` (e.g. ``virtual:results``, ``socketcan:vcan0``)."""
+    interface, sep, channel = text.partition(":")
+    if not sep or not interface or not channel:
+        raise InputError("--publish", text, "INTERFACE:CHANNEL, e.g. virtual:results or socketcan:vcan0")
+    return interface, channel
+
+
+def open_bus(interface: str, channel: str, **kwargs):
+    """A python-can bus; OSError (no such device, no kernel CAN) passes through for the caller."""
+    import can
+
+    return can.Bus(interface=interface, channel=channel, **kwargs)
+
+
+def prepare(dbc, maps: Sequence[str] | None, fmu: str | Path, params: dict | None,
+            publish: bool) -> tuple[FmuRunner, FrameDecoder, object]:
+    """Load and check everything before any frame is read (mapping errors come first)."""
+    db = load_dbc(dbc) if not hasattr(dbc, "messages") else dbc
+    parsed = [parse_map(m) for m in (maps or DEFAULT_MAPS)]
+    inputs = {m.input for m in parsed}
+    if inputs != {"W", "n"}:
+        got = ", ".join(sorted(inputs)) or "none"
+        raise MappingError(f"both FMU inputs W and n must be mapped; got {got}")
+    result = result_message(db) if publish else None
+    for sm in parsed:  # message/signal names, before the FMU is even loaded
+        resolve_maps([sm], db, area=1.0)
+    runner = FmuRunner(fmu, {**DEFAULT_PARAMS, **(params or {})})
+    try:
+        decoder = FrameDecoder(db, resolve_maps(parsed, db, runner.area))
+    except MappingError:
+        runner.close()
+        raise
+    return runner, decoder, result
+
+
+def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None = None,
+               params: dict | None = None, settings: ReplaySettings | None = None, publish=None,
+               pace: float | None = None, progress: Callable[[int, float], None] | None = None
+               ) -> ReplayResult:
+    """Replay a log file through the FMU.
+
+    Parameters
+    ----------
+    log : path
+        Any format ``can.LogReader`` reads (.blf .asc .trc .csv .log; .mf4 with asammdf).
+    dbc : path or cantools Database
+    fmu : path
+    maps : sequence of str, optional
+        ``INPUT=Message.Signal[*scale][+offset]`` (default :data:`DEFAULT_MAPS`).
+    params : dict, optional
+        FMU parameters.
+    settings : ReplaySettings, optional
+    publish : python-can bus, optional
+        Result frames are sent on it.
+    pace : float, optional
+        Follow the log's clock at this speed factor (1 = real time).
+    """
+    runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None)
+    source = LogSource(log)
+    try:
+        rep = Replayer(decoder, runner, settings, publish.send if publish is not None else None, result)
+        replay_frames(source, rep, progress, pace)
+        return rep.finish(source.error)
+    finally:
+        runner.close()
+
+
+def monitor_bus(bus, dbc, fmu: str | Path, maps: Sequence[str] | None = None, params: dict | None = None,
+                settings: ReplaySettings | None = None, publish=None, stop: threading.Event | None = None,
+                duration: float | None = None, on_step: Callable[[Replayer], None] | None = None
+                ) -> ReplayResult:
+    """Listen to a live bus until ``stop`` is set, ``duration`` (wall s) passes, or Ctrl-C.
+
+    The results are flushed in every case (a KeyboardInterrupt ends the loop cleanly).
+    """
+    import time
+
+    runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None)
+    rep = Replayer(decoder, runner, settings, publish.send if publish is not None else None, result)
+    end = None if duration is None else time.monotonic() + duration
+    try:
+        while not (stop is not None and stop.is_set()) and not (end is not None and time.monotonic() > end):
+            msg = bus.recv(timeout=0.05)
+            if msg is None:
+                continue
+            rep.feed(msg)
+            if on_step is not None:
+                on_step(rep)
+    except KeyboardInterrupt:
+        pass
+    try:
+        return rep.finish()
+    finally:
+        runner.close()

@@ -1,0 +1,411 @@
+"""Frames in, FMU steps out: the replay/monitor engine, and its results.
+
+The time base is the log's (or bus's) own: t = timestamp − timestamp of the first frame. The
+FMU starts once every mapped input has a value and is stepped at a fixed communication step,
+with each input held at its latest value (zero-order hold); a frame's value acts from the next
+step boundary. A frame whose timestamp jumps back is skipped (``time_reversal``); a silence
+longer than ``gap`` is recorded (the FMU steps through it on the held values).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import json
+import math
+import struct
+import time
+import zlib
+from collections import Counter, deque
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .decode import SKIP_REASONS, FrameDecoder
+from .runner import FLAGS, OUTPUTS, FmuRunner
+
+__all__ = ["LogSource", "ReplayResult", "ReplaySettings", "Replayer", "result_message", "write_csv",
+           "write_plot", "write_summary"]
+
+RESULT_MESSAGE = "BearingStatus"
+
+
+@dataclass(frozen=True)
+class ReplaySettings:
+    """Replay parameters (SI).
+
+    Attributes
+    ----------
+    step : float
+        Communication step of the FMU [s].
+    gap : float
+        A silence longer than this is recorded as a gap [s].
+    hysteresis : float
+        Alarm on when λ_max > +hysteresis, off when λ_max < −hysteresis [1/s].
+    publish_every : float
+        Interval of the published result frames [s] of log time.
+    rms_window : float
+        Window of the vibration RMS (journal velocity) [s].
+    """
+
+    step: float = 0.01
+    gap: float = 0.5
+    hysteresis: float = 0.5
+    publish_every: float = 0.1
+    rms_window: float = 1.0
+
+    def __post_init__(self) -> None:
+        from solver.errors import check_finite
+
+        check_finite("step", self.step, 1e-6, 10.0, unit="s")
+        check_finite("gap", self.gap, 0.0, 1e6, lo_open=True, unit="s")
+        check_finite("hysteresis", self.hysteresis, 0.0, 1e6, unit="1/s")
+        check_finite("publish_every", self.publish_every, 0.0, 1e6, lo_open=True, unit="s")
+        check_finite("rms_window", self.rms_window, 0.0, 1e6, lo_open=True, unit="s")
+
+
+class LogSource:
+    """Frames of a log file through ``can.LogReader``, surviving a truncated or corrupt tail.
+
+    After iteration, ``error`` says why reading stopped early (None when the file ended cleanly).
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.error: str | None = None
+
+    def __iter__(self) -> Iterator[Any]:
+        import can
+
+        if not self.path.is_file():
+            raise FileNotFoundError(f"log {self.path} not found")
+        try:
+            reader = can.LogReader(str(self.path))
+        except (ValueError, ImportError, OSError) as exc:  # unknown suffix, mf4 without asammdf
+            raise OSError(f"cannot read {self.path}: {exc}") from None
+        try:
+            yield from reader
+        except (struct.error, zlib.error, EOFError, ValueError, OSError, IndexError, KeyError) as exc:
+            # a truncated or corrupt tail: keep every frame read before it, and say so
+            self.error = f"{type(exc).__name__}: {exc}"
+        finally:
+            with contextlib.suppress(Exception):
+                reader.stop()
+
+
+@dataclass
+class ReplayResult:
+    """Everything a replay produced.
+
+    Attributes
+    ----------
+    t : ndarray
+        End time of each FMU step, log time [s].
+    load, speed : ndarray
+        Inputs held over each step: W [N], n [rpm].
+    outputs : dict of ndarray
+        :data:`~wlbfmu.canbridge.runner.OUTPUTS` and flags per step.
+    counts : Counter
+        ``read``, ``decoded`` and every skip reason; ``fmu_refused`` steps.
+    unstable_intervals : list of [t_start, t_end]
+        Where λ_max > 0 (log time, s).
+    alarms : list of dict
+        λ_max alarm events with hysteresis: ``{"t", "event": "on"|"off", "lambda_max"}``.
+    gaps : list of [t_start, t_end]
+        Silences longer than ``settings.gap``.
+    t0 : float
+        Absolute timestamp of the first frame [s].
+    truncated : str or None
+        Why the log ended early.
+    published : int
+        Result frames sent.
+    """
+
+    t: np.ndarray
+    load: np.ndarray
+    speed: np.ndarray
+    outputs: dict
+    counts: Counter
+    unstable_intervals: list
+    alarms: list
+    gaps: list
+    t0: float
+    truncated: str | None = None
+    published: int = 0
+    messages: list = field(default_factory=list)
+    seconds: float = 0.0
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready summary (log time in s)."""
+        c = self.counts
+        lam = self.outputs.get("lambda_max", np.empty(0))
+        return {
+            "unstable_intervals": [[round(a, 6), round(b, 6)] for a, b in self.unstable_intervals],
+            "alarms": self.alarms,
+            "gaps": [[round(a, 6), round(b, 6)] for a, b in self.gaps],
+            "frames": {"read": c["read"], "decoded": c["decoded"], **{r: c[r] for r in SKIP_REASONS}},
+            **{r: c[r] for r in SKIP_REASONS},
+            "steps": int(self.t.size),
+            "fmu_refused": c["fmu_refused"],
+            "out_of_range_steps": int(np.sum(self.outputs.get("out_of_range", np.zeros(0, bool)))),
+            "saturated_steps": int(np.sum(self.outputs.get("saturated", np.zeros(0, bool)))),
+            "lambda_max_range": [float(lam.min()), float(lam.max())] if lam.size else None,
+            "log_seconds": float(self.t[-1]) if self.t.size else 0.0,
+            "truncated": self.truncated,
+            "published": self.published,
+            "fmu_messages": self.messages[-20:],
+            "wall_seconds": self.seconds,
+            "units": {"unstable_intervals": "s", "alarms.t": "s", "lambda_max": "1/s", "gaps": "s"},
+        }
+
+
+def result_message(db):
+    """The DBC message results are published in (``BearingStatus``), or a MappingError."""
+    from ..errors import MappingError
+
+    try:
+        return db.get_message_by_name(RESULT_MESSAGE)
+    except KeyError:
+        raise MappingError(f"--publish needs message {RESULT_MESSAGE!r} (LambdaMax, Stable, Frequency, "
+                           "VibrationRms) in the DBC") from None
+
+
+class Replayer:
+    """Feed frames one at a time (log or live bus); ``finish`` returns the :class:`ReplayResult`.
+
+    Parameters
+    ----------
+    decoder : FrameDecoder
+    runner : FmuRunner
+    settings : ReplaySettings
+    publish : callable(can.Message), optional
+        Sends a result frame (e.g. ``bus.send``); frames are encoded with ``result`` (the DBC's
+        ``BearingStatus``) every ``settings.publish_every`` of log time.
+    result : cantools Message, optional
+    """
+
+    def __init__(self, decoder: FrameDecoder, runner: FmuRunner, settings: ReplaySettings | None = None,
+                 publish: Callable[[Any], None] | None = None, result=None) -> None:
+        self.decoder = decoder
+        self.runner = runner
+        self.s = settings or ReplaySettings()
+        self.publish = publish
+        self.result = result
+        self.inputs = [m.map.input for m in decoder.maps]
+        self.held: dict[str, float] = {}
+        self.counts: Counter = Counter()
+        self.t0: float | None = None
+        self.last_t = -math.inf
+        self.sim_start: float | None = None  # log time at which the FMU starts
+        self.k = 0  # steps done
+        self._t: list[float] = []
+        self._load: list[float] = []
+        self._speed: list[float] = []
+        self._reals: list = []
+        self._flags: list = []
+        self.gaps: list = []
+        self.alarms: list = []
+        self._alarm = False
+        self._last_out = None
+        self._vel = deque()
+        self._vel_sum = 0.0
+        self._next_publish = 0.0
+        self.published = 0
+        self._messages: list[str] = []
+        self._wall = time.perf_counter()
+
+    # -- frames ---------------------------------------------------------------------------------
+    def feed(self, msg) -> None:
+        """Process one ``can.Message``."""
+        self.counts["read"] += 1
+        if self.t0 is None:
+            self.t0 = float(msg.timestamp)
+        t = float(msg.timestamp) - self.t0
+        if t < self.last_t - 1e-9:
+            self.counts["time_reversal"] += 1
+            return
+        if t - self.last_t > self.s.gap and self.last_t > -math.inf:
+            self.gaps.append([self.last_t, t])
+        d = self.decoder.decode(msg)
+        if d.reason is not None:
+            self.counts[d.reason] += 1
+            self.last_t = max(self.last_t, t)
+            return
+        self.counts["decoded"] += 1
+        self.advance_to(t)
+        self.last_t = t
+        self.held.update(d.values)
+        if self.sim_start is None and all(i in self.held for i in self.inputs):
+            self.sim_start = t
+
+    # -- stepping -------------------------------------------------------------------------------
+    def advance_to(self, t: float) -> None:
+        """Step the FMU through every step that ends at or before log time ``t``."""
+        if self.sim_start is None:
+            return
+        h = self.s.step
+        while self.sim_start + (self.k + 1) * h <= t + 1e-12:
+            self._step()
+
+    def _step(self) -> None:
+        h = self.s.step
+        t_fmu = self.k * h
+        load, speed = self.held.get("W", math.nan), self.held.get("n", math.nan)
+        out = self.runner.step(t_fmu, h, load, speed)
+        self.k += 1
+        t_end = self.sim_start + self.k * h
+        if out is None:
+            self.counts["fmu_refused"] += 1
+            msg = self.runner.last_message()
+            if not self._messages or self._messages[-1] != msg:
+                self._messages.append(f"t = {t_end:.3f} s: {msg}")
+            if self._last_out is None:
+                return
+            out = self._last_out
+        self._last_out = out
+        reals, flags = out
+        self._t.append(t_end)
+        self._load.append(load)
+        self._speed.append(speed)
+        self._reals.append(reals)
+        self._flags.append(flags)
+        lam = reals[0]
+        if not self._alarm and lam > self.s.hysteresis:
+            self._alarm = True
+            self.alarms.append({"t": round(t_end, 6), "event": "on", "lambda_max": lam})
+        elif self._alarm and lam < -self.s.hysteresis:
+            self._alarm = False
+            self.alarms.append({"t": round(t_end, 6), "event": "off", "lambda_max": lam})
+        v2 = reals[5] ** 2 + reals[6] ** 2  # journal velocity² (ξ, κ)
+        self._vel.append(v2)
+        self._vel_sum += v2
+        if len(self._vel) > max(1, round(self.s.rms_window / h)):
+            self._vel_sum -= self._vel.popleft()
+        if self.publish is not None and t_end >= self._next_publish:
+            self._publish(t_end, reals, flags)
+            self._next_publish = t_end + self.s.publish_every
+
+    def vibration_rms(self) -> float:
+        """RMS journal velocity over the last window [m/s]."""
+        return math.sqrt(max(self._vel_sum, 0.0) / max(len(self._vel), 1))
+
+    def _publish(self, t_end: float, reals, flags) -> None:
+        import can
+
+        values = {"LambdaMax": reals[0], "Stable": int(bool(flags[0])), "Frequency": reals[1],
+                  "VibrationRms": self.vibration_rms() * 1e3}
+        values = {k: _clip(self.result.get_signal_by_name(k), v) for k, v in values.items()}
+        data = self.result.encode(values)
+        self.publish(can.Message(arbitration_id=self.result.frame_id, data=data, is_extended_id=False,
+                                 timestamp=(self.t0 or 0.0) + t_end))
+        self.published += 1
+
+    def finish(self, truncated: str | None = None) -> ReplayResult:
+        """Results so far (call once the source is exhausted or the bus is closed)."""
+        if self.last_t > -math.inf:
+            self.advance_to(self.last_t)
+        reals = np.array(self._reals, float).reshape(-1, len(OUTPUTS))
+        flags = np.array(self._flags, bool).reshape(-1, len(FLAGS))
+        outputs = {name: reals[:, i] for i, name in enumerate(OUTPUTS)}
+        outputs.update({name: flags[:, i] for i, name in enumerate(FLAGS)})
+        t = np.array(self._t)
+        return ReplayResult(t, np.array(self._load), np.array(self._speed), outputs, self.counts,
+                            _intervals(t, outputs["lambda_max"] > 0, self.s.step), self.alarms, self.gaps,
+                            self.t0 or 0.0, truncated, self.published, list(self._messages),
+                            time.perf_counter() - self._wall)
+
+
+def _clip(signal, value: float) -> float:
+    lo = signal.minimum if signal.minimum is not None else -math.inf
+    hi = signal.maximum if signal.maximum is not None else math.inf
+    if signal.minimum is None or signal.maximum is None:
+        bits = signal.length
+        raw_lo, raw_hi = (-(2 ** (bits - 1)), 2 ** (bits - 1) - 1) if signal.is_signed else (0, 2**bits - 1)
+        lo = max(lo, raw_lo * signal.scale + signal.offset)
+        hi = min(hi, raw_hi * signal.scale + signal.offset)
+    return min(max(value, lo), hi)
+
+
+def _intervals(t: np.ndarray, mask: np.ndarray, step: float) -> list:
+    """[start, end] of runs of True; a step's interval is (t − step, t]."""
+    out = []
+    if t.size == 0:
+        return out
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    for a, b in zip(edges[::2], edges[1::2], strict=True):
+        out.append([float(t[a] - step), float(t[b - 1])])
+    return out
+
+
+def replay_frames(frames: Iterable, replayer: Replayer, progress: Callable[[int, float], None] | None = None,
+                  pace: float | None = None) -> None:
+    """Feed every frame; with ``pace`` (speed factor) sleep to follow the log's clock."""
+    start_wall = time.perf_counter()
+    for i, msg in enumerate(frames):
+        if pace:
+            t_log = float(msg.timestamp) - (replayer.t0 if replayer.t0 is not None else float(msg.timestamp))
+            delay = t_log / pace - (time.perf_counter() - start_wall)
+            if delay > 0:
+                time.sleep(delay)
+        replayer.feed(msg)
+        if progress is not None and i % 2000 == 0:
+            progress(i, replayer.last_t)
+
+
+# --- writers -------------------------------------------------------------------------------------
+
+
+def write_csv(result: ReplayResult, path: str | Path) -> Path:
+    """Time, inputs and outputs per step."""
+    path = Path(path)
+    names = [*OUTPUTS, *FLAGS]
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["t_s", "W_n", "n_rpm", *names])
+        cols = [result.outputs[n] for n in names]
+        for i in range(result.t.size):
+            w.writerow([f"{result.t[i]:.6f}", f"{result.load[i]:.6g}", f"{result.speed[i]:.6g}",
+                        *(f"{c[i]:.6g}" if c.dtype != bool else int(c[i]) for c in cols)])
+    return path
+
+
+def write_summary(result: ReplayResult, path: str | Path, extra: dict | None = None) -> Path:
+    path = Path(path)
+    path.write_text(json.dumps({**result.summary(), **(extra or {})}, indent=1, allow_nan=False))
+    return path
+
+
+def write_plot(result: ReplayResult, path: str | Path, title: str = "") -> Path:
+    """Speed, load and λ_max over log time, unstable intervals shaded."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    axs[0].plot(result.t, result.speed, lw=0.8)
+    axs[0].set_ylabel("speed n [r/min]")
+    axs[1].plot(result.t, result.load / 1e3, lw=0.8, color="C1")
+    axs[1].set_ylabel("load W [kN]")
+    lam = result.outputs["lambda_max"]
+    axs[2].plot(result.t, lam, lw=0.8, color="C3")
+    axs[2].axhline(0.0, color="k", lw=0.6)
+    if lam.size and (np.abs(lam) > 10).any():
+        axs[2].set_yscale("symlog", linthresh=10.0)
+    axs[2].set_ylabel("λ_max [1/s]")
+    axs[2].set_xlabel("log time t [s]")
+    for ax in axs:
+        for a, b in result.unstable_intervals:
+            ax.axvspan(a, b, color="red", alpha=0.12, lw=0)
+        for a, b in result.gaps:
+            ax.axvspan(a, b, color="grey", alpha=0.3, lw=0)
+    legend = "red: λ_max > 0 (friction-noise risk); grey: bus silent"
+    axs[0].set_title((title + "\n" if title else "") + legend, fontsize=9)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

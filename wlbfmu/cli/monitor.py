@@ -1,0 +1,42 @@
+"""``wlbfmu monitor``: a live CAN bus through the bearing FMU, until Ctrl-C."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ._can import bridge_options, params, report, settings
+
+
+def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
+    """Register the subcommand."""
+    p = sub.add_parser(
+        "monitor", parents=[bridge_options()], help="watch a live CAN bus through the bearing FMU",
+        description="Listen on a python-can interface, decode with a DBC, step the FMU on the "
+                    "frames' timestamps and report friction-noise risk; Ctrl-C ends it cleanly and "
+                    "writes the results.",
+    )
+    p.add_argument("--interface", required=True, help="python-can interface, e.g. socketcan, virtual")
+    p.add_argument("--channel", required=True, help="channel, e.g. can0, vcan0")
+    p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds of wall time")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from wlbfmu.canbridge.api import monitor_bus, open_bus, parse_bus
+    from wlbfmu.errors import InputError
+
+    try:
+        bus = open_bus(args.interface, args.channel)
+    except OSError as exc:
+        raise InputError("--interface/--channel", f"{args.interface}:{args.channel}",
+                         f"an available CAN interface ({exc})") from None
+    out_bus = open_bus(*parse_bus(args.publish)) if args.publish else None
+    try:
+        result = monitor_bus(bus, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
+                             publish=out_bus, duration=args.duration)
+    finally:
+        bus.shutdown()
+        if out_bus is not None:
+            out_bus.shutdown()
+    return report(result, args, f"{args.interface}:{args.channel}")
