@@ -78,8 +78,9 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
 
     Parameters
     ----------
-    log : path
-        Any format ``can.LogReader`` reads (.blf .asc .trc .csv .log; .mf4 with asammdf).
+    log : path or iterable of can.Message
+        Any format ``can.LogReader`` reads (.blf .asc .trc .csv .log; .mf4 with asammdf), or the
+        frames themselves.
     dbc : path or cantools Database
     fmu : path
     maps : sequence of str, optional
@@ -93,11 +94,11 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
         Follow the log's clock at this speed factor (1 = real time).
     """
     runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None)
-    source = LogSource(log)
+    source = LogSource(log) if isinstance(log, str | Path) else log
     try:
         rep = Replayer(decoder, runner, settings, publish.send if publish is not None else None, result)
         replay_frames(source, rep, progress, pace)
-        return rep.finish(source.error)
+        return rep.finish(getattr(source, "error", None))
     finally:
         runner.close()
 

@@ -84,8 +84,8 @@ class LogSource:
             raise FileNotFoundError(f"log {self.path} not found")
         try:
             reader = can.LogReader(str(self.path))
-        except (ValueError, ImportError, OSError) as exc:  # unknown suffix, mf4 without asammdf
-            raise OSError(f"cannot read {self.path}: {exc}") from None
+        except Exception as exc:  # noqa: BLE001 - each reader raises its own (BLFParseError, ValueError…)
+            raise OSError(f"cannot read {self.path} as a CAN log: {type(exc).__name__}: {exc}") from None
         try:
             yield from reader
         except (struct.error, zlib.error, EOFError, ValueError, OSError, IndexError, KeyError) as exc:
@@ -94,6 +94,11 @@ class LogSource:
         finally:
             with contextlib.suppress(Exception):
                 reader.stop()
+        declared = getattr(reader, "file_size", None)  # BLF headers state the file's size
+        actual = self.path.stat().st_size
+        if self.error is None and isinstance(declared, int) and 0 < actual < declared:
+            # BLFReader stops quietly at a cut container: the header says how long the file was
+            self.error = f"truncated: the file has {actual} bytes, its header says {declared}"
 
 
 @dataclass
