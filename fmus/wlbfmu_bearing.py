@@ -29,7 +29,7 @@ RPM = math.pi / 30.0
 OUT = {"causality": Fmi2Causality.output, "initial": Fmi2Initial.exact}
 #: Boolean and Integer outputs change only at communication points.
 DISCRETE = {**OUT, "variability": Fmi2Variability.discrete}
-#: Inputs and parameters checked before each step: (name, lowest, highest) valid value.
+#: Inputs (the first two) and parameters checked before each step: (name, lowest, highest) value.
 CHECKED = (("W", 0.0, 1e8), ("n", 0.0, 1e6), ("mu_c", 0.0, 2.0), ("m_j", 1e-9, 1e9), ("m_b", 1e-9, 1e9),
            ("k_s", 1e-9, 1e15), ("delta", 0.0, 10.0), ("excitation_scale", 0.0, 1e6),
            ("excitation_period", 1e-3, 1e4), ("saturation_limit", 0.0, 1.0), ("update_tolerance", 0.0, 0.1))
@@ -132,7 +132,12 @@ class WlbfmuBearing(Fmi2Slave):
 
     # -- checks --------------------------------------------------------------------------------------
     def _check(self) -> str:
-        key = tuple(getattr(self, name) for name, _, _ in CHECKED)
+        # the inputs change every step: check them directly; the parameters only when they change
+        w, n = self.W, self.n
+        if not (isinstance(w, float | int) and isinstance(n, float | int) and 0.0 <= w <= 1e8
+                and 0.0 <= n <= 1e6):  # also False for NaN
+            return self._check_values()
+        key = tuple(getattr(self, name) for name, _, _ in CHECKED[2:])
         if key == self._checked:
             return ""  # unchanged since the last good check
         problem = self._check_values()

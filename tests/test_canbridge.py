@@ -35,7 +35,7 @@ DBC = RIG / "rig.dbc"
 BLF = RIG / "rig_log.blf"
 MAPS = ["W=BearingLoad.LoadCmd", "n=ShaftSpeed.Speed"]
 #: Steps can shift by one when a format stores timestamps more coarsely (TRC/CSV: µs).
-ONE_STEP = 0.01 + 1e-9
+ONE_STEP = ReplaySettings().step + 1e-9
 
 
 def _make_log():
@@ -65,7 +65,7 @@ def shipped(bearing_fmu):
 def test_replay_matches_the_fmu_run_directly(shipped, bearing_fmu):
     """The same held-input profile fed to the FMU directly gives the same λ_max and intervals."""
     r = shipped
-    assert r.t.size > 10_000
+    assert r.t.size > 5_000  # 141 s at 0.02 s
     h = ReplaySettings().step
     with FmuRunner(bearing_fmu, DEFAULT_PARAMS) as fmu:
         lam = np.array([fmu.step(k * h, h, w, n)[0][0] for k, (w, n) in enumerate(zip(r.load, r.speed,
@@ -240,7 +240,21 @@ def test_gaps_are_recorded_and_stepped_through(bearing_fmu, db):
     r = replay_log(iter(frames), DBC, bearing_fmu, MAPS)
     assert len(r.gaps) == 1
     assert r.gaps[0][1] - r.gaps[0][0] == pytest.approx(4.05, abs=0.01)
-    assert r.t[-1] == pytest.approx(5.95, abs=0.011)  # the FMU kept stepping on the held inputs
+    assert r.t[-1] == pytest.approx(5.95, abs=ONE_STEP)  # the FMU kept stepping on the held inputs
+
+
+def test_input_filter_is_a_first_order_lag(bearing_fmu, db):
+    """A speed step 100 → 200 r/min: after one time constant the held input is 1 − 1/e of the way."""
+    tau = ReplaySettings().filter
+    frames = [f for k in range(50) for f in _good(db, 0.01 * k, speed=100.0)]
+    frames += [f for k in range(50, 200) for f in _good(db, 0.01 * k, speed=200.0)]
+    r = replay_log(iter(frames), DBC, bearing_fmu, MAPS)
+    i = np.searchsorted(r.t, 0.5 + tau)  # held value over the step ending one τ after the change
+    # each sample counts as held since the previous one, so the lag is known to one sample period:
+    # 100 r/min · e⁻¹ · (1 − e^(−0.01/τ)) ≈ 3.5 r/min
+    assert r.speed[i] == pytest.approx(100.0 + 100.0 * (1 - math.exp(-1)), abs=4.0)
+    off = replay_log(iter(frames), DBC, bearing_fmu, MAPS, settings=ReplaySettings(filter=0.0))
+    assert off.speed[i] == 200.0
 
 
 def test_signal_that_fails_to_decode_is_counted(bearing_fmu, tmp_path):

@@ -40,7 +40,9 @@ class ReplaySettings:
     Attributes
     ----------
     step : float
-        Communication step of the FMU [s].
+        Communication step of the FMU [s]. 0.02 s samples the quasi-static λ_max at 50 Hz, above
+        every rig signal's bandwidth here (10–100 Hz messages of slowly changing load and speed);
+        the vibration states are exact at any step (exact discretisation inside the FMU).
     gap : float
         A silence longer than this is recorded as a gap [s].
     hysteresis : float
@@ -49,13 +51,19 @@ class ReplaySettings:
         Interval of the published result frames [s] of log time.
     rms_window : float
         Window of the vibration RMS (journal velocity) [s].
+    filter : float
+        Time constant of a first-order low-pass on each mapped input [s] (0: none). The FMU is a
+        quasi-static table model; sensor noise passed through unfiltered only makes it
+        re-evaluate its operating point at every step. 0.1 s keeps a 1 Hz load or speed change
+        to within 1 % in amplitude, and delays it by about 0.1 s.
     """
 
-    step: float = 0.01
+    step: float = 0.02
     gap: float = 0.5
     hysteresis: float = 0.5
     publish_every: float = 0.1
     rms_window: float = 1.0
+    filter: float = 0.1
 
     def __post_init__(self) -> None:
         from solver.errors import check_finite
@@ -65,6 +73,7 @@ class ReplaySettings:
         check_finite("hysteresis", self.hysteresis, 0.0, 1e6, unit="1/s")
         check_finite("publish_every", self.publish_every, 0.0, 1e6, lo_open=True, unit="s")
         check_finite("rms_window", self.rms_window, 0.0, 1e6, lo_open=True, unit="s")
+        check_finite("filter", self.filter, 0.0, 1e3, unit="s")
 
 
 class LogSource:
@@ -201,6 +210,7 @@ class Replayer:
         self.result = result
         self.inputs = [m.map.input for m in decoder.maps]
         self.held: dict[str, float] = {}
+        self._seen: dict[str, float] = {}
         self.counts: Counter = Counter()
         self.t0: float | None = None
         self.last_t = -math.inf
@@ -242,7 +252,15 @@ class Replayer:
         self.counts["decoded"] += 1
         self.advance_to(t)
         self.last_t = t
-        self.held.update(d.values)
+        tau = self.s.filter
+        for name, v in d.values.items():
+            y = self.held.get(name)
+            if y is None or tau == 0.0:
+                self.held[name] = v
+            else:  # first-order low-pass, exact for a value held since the previous sample
+                a = 1.0 - math.exp(-(t - self._seen.get(name, t)) / tau)
+                self.held[name] = y + a * (v - y)
+            self._seen[name] = t
         if self.sim_start is None and all(i in self.held for i in self.inputs):
             self.sim_start = t
 

@@ -24,8 +24,10 @@ def bridge_options() -> argparse.ArgumentParser:
                    help=f"bearing FMU from `wlbfmu build` (default {DEFAULT_FMU})")
     g.add_argument("--param", dest="params", action="append", default=[], metavar="NAME=VALUE",
                    help="FMU parameter, e.g. mu_c=0.298 (repeatable)")
-    g.add_argument("--step", type=float, default=0.01, metavar="S",
-                   help="FMU communication step [s] (default 0.01)")
+    g.add_argument("--step", type=float, default=0.02, metavar="S",
+                   help="FMU communication step [s] (default 0.02)")
+    g.add_argument("--filter", type=float, default=0.1, metavar="S",
+                   help="time constant of a low-pass on each mapped input [s] (default 0.1; 0: off)")
     g.add_argument("--hysteresis", type=float, default=0.5, metavar="1/S",
                    help="alarm on above +h, off below -h of lambda_max [1/s] (default 0.5)")
     g.add_argument("--publish", metavar="INTERFACE:CHANNEL",
@@ -50,7 +52,7 @@ def params(items: list[str]) -> dict[str, str]:
 def settings(args: argparse.Namespace):
     from wlbfmu.canbridge.replay import ReplaySettings
 
-    return ReplaySettings(step=args.step, hysteresis=args.hysteresis)
+    return ReplaySettings(step=args.step, hysteresis=args.hysteresis, filter=args.filter)
 
 
 def report(result, args: argparse.Namespace, source: str) -> int:
