@@ -207,12 +207,17 @@ class WlbfmuBearing(Fmi2Slave):
             r.excitation_for(self.seed, self.excitation_period)
         q = r.advance(current_time, step_size, scale)
         limit = self.saturation_limit or r.table.meta["geometry"]["clearance"]
-        sat = r.saturate(limit)
+        ratio = r.saturate(limit)
+        sat = ratio > 1.0
         if sat and not self._warned_saturation:
             self.log(f"t = {current_time:g} s: the linear vibration reached {limit:g} m (lambda_max = "
                      f"{op['lambda_max']:.4g} 1/s); motion scaled back, output 'saturated' set",
                      Fmi2Status.warning)
-        self._warned_saturation = sat
+            self._warned_saturation = True
+        elif self._warned_saturation and ratio < 0.5 and op["lambda_max"] <= 0.0:
+            # the excursion is over (stable again and the motion has decayed): warn again next time;
+            # while unstable, an oscillation passes through zero without ending the excursion
+            self._warned_saturation = False
         self._update_outputs(q)
         self.saturated = sat
         return True

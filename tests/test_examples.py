@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -23,3 +25,25 @@ def test_paper_figures_quick(tmp_path: Path) -> None:
         for png in fig["png"]:
             assert Path(png).stat().st_size > 1000
     assert all(fig.get("failed", 0) == 0 for fig in summary["figures"].values())
+
+
+def test_shaftline_cosim_osp_and_ssp_agree(bearing_fmu, tmp_path: Path) -> None:
+    """6 s of the start-up in libcosim (when installed) and fmpy's SSP master (issue 6 test 2)."""
+    script = ROOT / "examples" / "shaftline_cosim" / "run.py"
+    proc = subprocess.run([sys.executable, str(script), "--bearing-fmu", str(bearing_fmu), "--time", "6",
+                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=600, check=False)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    s = json.loads((tmp_path / "summary.json").read_text())
+    ssp = s["crossing"]["fmpy SSP"]
+    assert ssp is not None  # the start-up crosses the critical speed within 6 s
+    assert 20.0 < ssp["speed_rpm"] < 80.0
+    assert (tmp_path / "startup.png").stat().st_size > 1000
+    assert (tmp_path / "OspSystemStructure.xml").is_file()
+    assert (tmp_path / "shaftline.ssp").is_file()
+    if "libcosim (OSP)" not in s["masters"]:
+        pytest.skip("libcosimpy not installed: the SSP run alone was checked")
+    osp = s["crossing"]["libcosim (OSP)"]
+    assert osp["time_s"] == pytest.approx(ssp["time_s"], abs=s["step_s"] + 1e-9)
+    d = s["max_abs_difference"]  # from the second step on (fmpy starts its connectors at 0)
+    assert d["shaftline.n"] < 1e-3  # r/min
+    assert d["bearing.lambda_max"] < 1e-3  # 1/s

@@ -437,11 +437,14 @@ class BearingRuntime:
         op = self._op
         return [*self.z.tolist(), *(op["acc"] @ self.z + op["acc_q"] * q).tolist()]
 
-    def saturate(self, bound: float) -> bool:
-        """Scale the state so that no displacement exceeds ``bound`` [m]; True if it did."""
+    def saturate(self, bound: float) -> float:
+        """Scale the state so that no displacement exceeds ``bound`` [m].
+
+        Returns the peak displacement before scaling as a fraction of ``bound`` (> 1: it was
+        saturated).
+        """
         x0, x1, x2 = self.z[:3].tolist()
         peak = max(abs(x0), abs(x1), abs(x2))
         if peak > bound:
             self.z = self.z * (bound / peak)
-            return True
-        return False
+        return peak / bound
