@@ -47,3 +47,23 @@ def test_shaftline_cosim_osp_and_ssp_agree(bearing_fmu, tmp_path: Path) -> None:
     d = s["max_abs_difference"]  # from the second step on (fmpy starts its connectors at 0)
     assert d["shaftline.n"] < 1e-3  # r/min
     assert d["bearing.lambda_max"] < 1e-3  # 1/s
+
+
+def test_fmpy_startup_script(bearing_fmu, tmp_path: Path) -> None:
+    """Up-and-down ramps at three loads: the critical speed exists, rises with load, and the
+    way down mirrors the way up (issue 6 test 1)."""
+    script = ROOT / "examples" / "fmpy_startup.py"
+    proc = subprocess.run([sys.executable, str(script), "--fmu", str(bearing_fmu), "--time", "4", "--out",
+                           str(tmp_path)], capture_output=True, text=True, timeout=600, check=False)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    s = json.loads((tmp_path / "summary.json").read_text())["loads"]
+    up4, down4 = s["4050.0"]["stable_above_rpm"], s["4050.0"]["unstable_below_rpm"]
+    up6 = s["6000.0"]["stable_above_rpm"]
+    assert len(up4) == len(down4) == len(up6) == 1
+    assert up6[0] > up4[0]  # the critical speed rises with the load (MODEL.md §11)
+    # the ramp is sampled at 201 points and fmpy holds inputs for one step: ~1 sample of lag
+    assert down4[0] == pytest.approx(up4[0], rel=0.1)
+    rows = (tmp_path / "startup.csv").read_text().splitlines()
+    assert rows[0].startswith("load_n,t_s,n_rpm,lambda_max")
+    assert len(rows) > 3 * 400
+    assert (tmp_path / "startup.png").stat().st_size > 1000
