@@ -1,4 +1,4 @@
-"""The ``wlbfmu`` command line: ``point``, ``eig``, ``map``, ``sweep speed``, ``simulate``,
+"""The ``wlbfmu`` command line: ``demo``, ``point``, ``eig``, ``map``, ``sweep speed``, ``simulate``,
 ``build``, ``replay``, ``monitor``, ``config``.
 
 Each subcommand is a module with ``add_parser(subparsers, parents)`` and ``run(args) -> int``;
@@ -17,6 +17,7 @@ from wlbfmu import __version__
 from . import _common
 from . import build as build_cmd
 from . import config as config_cmd
+from . import demo as demo_cmd
 from . import eig as eig_cmd
 from . import map as map_cmd
 from . import monitor as monitor_cmd
@@ -40,8 +41,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     parents = [_common.config_options()]
-    for module in (point_cmd, eig_cmd, map_cmd, sweep_cmd, simulate_cmd, build_cmd, replay_cmd, monitor_cmd,
-                   config_cmd):
+    for module in (demo_cmd, point_cmd, eig_cmd, map_cmd, sweep_cmd, simulate_cmd, build_cmd, replay_cmd,
+                   monitor_cmd, config_cmd):
         module.add_parser(sub, parents)
     return parser
 

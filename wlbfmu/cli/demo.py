@@ -1,0 +1,36 @@
+"""``wlbfmu demo``: build the FMU if missing, run the start-up, replay the rig log, write a report."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+
+def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
+    """Register the subcommand."""
+    p = sub.add_parser(
+        "demo", help="the main job end to end: FMU, start-up, rig-log replay, report",
+        description="Build the bearing FMU of the default configuration if the folder has none, run "
+                    "start-up and shut-down ramps at three loads, replay the shipped rig CAN log "
+                    "through the FMU, and write report.md with the plots.",
+    )
+    p.add_argument("--out", default="wlbfmu-demo", metavar="DIR",
+                   help="output folder (default ./wlbfmu-demo)")
+    p.add_argument("--workers", type=int, default=2, metavar="N", help="processes for the table (default 2)")
+    p.add_argument("--quick", action="store_true", help="coarse table and short ramps (seconds; for tests)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import sys
+
+    from wlbfmu.demo import run_demo
+
+    from ._common import print_json
+
+    say = (lambda m: print(m, file=sys.stderr)) if args.json else print
+    summary = run_demo(args.out, args.workers, args.quick, say)
+    if args.json:
+        print_json(summary)
+    return 0
