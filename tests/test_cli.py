@@ -268,3 +268,19 @@ def test_simulate_writes_histories(tmp_path: Path, capsys: pytest.CaptureFixture
 def test_simulate_bad_time_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["simulate", "--time", "-1", "--out", str(tmp_path), *COARSE]) == EXIT_INPUT
     assert "duration" in capsys.readouterr().err
+
+
+def test_demo_quick_writes_the_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`wlbfmu demo --quick`: coarse FMU, short ramps, the rig replay, report and summary."""
+    assert main(["demo", "--quick", "--out", str(tmp_path), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["fmu_built"] is True
+    assert set(s["startup"]) == {"2025", "4050", "6000"}
+    assert s["startup"]["6000"]["lambda_max_range"][1] > 0  # unstable at start-up speed
+    assert len(s["replay"]["unstable_intervals"]) >= 1
+    report = (tmp_path / "report.md").read_text()
+    assert "![start-up](startup.png)" in report
+    assert "![replay](replay.png)" in report
+    # a second run reuses the FMU in the folder
+    assert main(["demo", "--quick", "--out", str(tmp_path), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["fmu_built"] is False

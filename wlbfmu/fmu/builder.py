@@ -147,6 +147,9 @@ def build_fmu(table: OperatingTable, out: str | Path = "fmus/build", name: str =
         fmu = out / f"{name}.fmu"
         _add_units(built, fmu)
     osp = write_osp_description(out / f"{name}_OspModelDescription.xml")
+    from .variables import variables_markdown
+
+    (out / f"{name}_variables.md").write_text(f"# {name}: FMU variables\n\n{variables_markdown(fmu)}\n")
     return BuildResult(fmu, osp, float(table.meta.get("build_seconds", math.nan)), time.perf_counter() - t0)
 
 
