@@ -23,16 +23,10 @@ from solver.sweep import SpeedScanTask, scan_speed
 fmpy = pytest.importorskip("fmpy")
 from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
-from fmpy.fmi2 import (  # noqa: E402
-    FMU2Slave,
-    calloc,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-    free,
-)
+from fmpy.fmi2 import FMU2Slave  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
+
+from wlbfmu.canbridge.runner import capturing_callbacks  # noqa: E402
 
 RPM = math.pi / 30
 #: Test 3, at table nodes: the FMU evaluates the node's own record; 1 % (the issue's figure).
@@ -58,14 +52,7 @@ class Slave:
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.types = {v.name: v.type for v in self.md.modelVariables}
         self.log: list[tuple[int, str]] = []
-
-        def logger(_env, _inst, status, _cat, message):
-            self.log.append((status, message.decode()))
-
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self._callbacks = capturing_callbacks(self.log)  # alive as long as the instance
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=unzip,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate(loggingOn=True, callbacks=self._callbacks)

@@ -10,12 +10,36 @@ from pathlib import Path
 
 from ..errors import FmuRunError, MappingError
 
-__all__ = ["OUTPUTS", "FmuRunner"]
+__all__ = ["OUTPUTS", "FmuRunner", "capturing_callbacks"]
 
 #: Real outputs recorded every step, then the Boolean ones.
 OUTPUTS = ("lambda_max", "frequency", "xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta", "eccentricity",
            "h_min", "contact_load", "friction_torque")
 FLAGS = ("stable", "out_of_range", "saturated")
+
+
+def capturing_callbacks(log: list[tuple[int, str]]):
+    """fmpy FMI 2 callbacks whose logger appends ``(status, message)`` to ``log``.
+
+    Keep the returned structure referenced for as long as the FMU instance lives (ctypes).
+    """
+    from fmpy.fmi2 import (
+        calloc,
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+        free,
+    )
+
+    def logger(_env, _inst, status, _cat, message):
+        log.append((int(status), message.decode(errors="replace")))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    return cb
 
 
 class FmuRunner:
@@ -39,15 +63,7 @@ class FmuRunner:
 
     def __init__(self, path: str | Path, params: dict | None = None) -> None:
         from fmpy import extract, read_model_description
-        from fmpy.fmi2 import (
-            FMU2Slave,
-            calloc,
-            fmi2CallbackAllocateMemoryTYPE,
-            fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions,
-            fmi2CallbackLoggerTYPE,
-            free,
-        )
+        from fmpy.fmi2 import FMU2Slave
 
         path = Path(path)
         if not path.is_file():
@@ -64,15 +80,7 @@ class FmuRunner:
         self.unzip = extract(str(path), self._dir)
         self.meta = self._table_meta()
         self.log: list[tuple[int, str]] = []
-
-        def logger(_env, _inst, status, _cat, message):
-            self.log.append((int(status), message.decode(errors="replace")))
-
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(logger)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self._callbacks = cb  # keep the ctypes callbacks alive as long as the instance
+        cb = self._callbacks = capturing_callbacks(self.log)  # alive as long as the instance
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="replay")
         self.fmu.instantiate(loggingOn=True, callbacks=cb)
