@@ -96,6 +96,22 @@ def test_injected_frames_are_counted_by_reason(shipped):
     assert gap[1] == pytest.approx(end, abs=0.02)
 
 
+def test_replay_writes_mf4_results(bearing_fmu, tmp_path, capsys):
+    asammdf = pytest.importorskip("asammdf", reason="MF4 needs the mf4 extra")
+    args = ["replay", str(BLF), "--dbc", str(DBC), "--fmu", str(bearing_fmu), "--out", str(tmp_path), "--mf4",
+            "--json", *(x for m in MAPS for x in ("--map", m))]
+    assert main(args) == 0
+    json.loads(capsys.readouterr().out)
+    csv_rows = (tmp_path / "replay.csv").read_text().splitlines()
+    mdf = asammdf.MDF(str(tmp_path / "replay.mf4"))
+    lam = mdf.get("lambda_max")
+    assert lam.unit == "1/s"
+    assert lam.samples.size == len(csv_rows) - 1
+    first = [float(v) for v in csv_rows[1].split(",")]
+    assert lam.samples[0] == pytest.approx(first[3], rel=1e-5)  # CSV keeps 6 significant digits
+    assert lam.timestamps[0] == pytest.approx(first[0], abs=1e-6)
+
+
 def test_cli_replay_json_and_files(bearing_fmu, tmp_path, capsys):
     args = ["replay", str(BLF), "--dbc", str(DBC), "--fmu", str(bearing_fmu), "--out", str(tmp_path),
             "--json", *(x for m in MAPS for x in ("--map", m))]
@@ -185,8 +201,10 @@ def _consumed(bus) -> bool:
 # --- test 3: every log format ---------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("suffix", [".blf", ".asc", ".csv", ".log", ".trc"])
+@pytest.mark.parametrize("suffix", [".blf", ".asc", ".csv", ".log", ".trc", ".mf4"])
 def test_every_log_format_gives_the_same_results(bearing_fmu, frames, tmp_path, suffix):
+    if suffix == ".mf4":
+        pytest.importorskip("asammdf", reason="MF4 needs the mf4 extra")
     part = [f for f in frames if f.timestamp - frames[0].timestamp < 40.0]
     path = tmp_path / f"part{suffix}"
     with can.Logger(str(path)) as writer:

@@ -28,7 +28,7 @@ from .decode import SKIP_REASONS, FrameDecoder
 from .runner import FLAGS, OUTPUTS, FmuRunner
 
 __all__ = ["LogSource", "ReplayResult", "ReplaySettings", "Replayer", "result_message", "write_csv",
-           "write_plot", "write_summary"]
+           "write_mf4", "write_plot", "write_summary"]
 
 RESULT_MESSAGE = "BearingStatus"
 
@@ -392,6 +392,35 @@ def write_csv(result: ReplayResult, path: str | Path) -> Path:
         for i in range(result.t.size):
             w.writerow([f"{result.t[i]:.6f}", f"{result.load[i]:.6g}", f"{result.speed[i]:.6g}",
                         *(f"{c[i]:.6g}" if c.dtype != bool else int(c[i]) for c in cols)])
+    return path
+
+
+def write_mf4(result: ReplayResult, path: str | Path) -> Path:
+    """Time, inputs and outputs per step as ASAM MDF 4 (needs the ``mf4`` extra, asammdf).
+
+    Raises
+    ------
+    MappingError
+        asammdf is not installed (``pip install 'wlbfmu[mf4]'``).
+    """
+    try:
+        from asammdf import MDF, Signal
+    except ImportError:
+        from ..errors import MappingError
+
+        raise MappingError("--mf4 needs asammdf: pip install 'wlbfmu[mf4]'") from None
+    units = {"lambda_max": "1/s", "frequency": "Hz", "xi": "m", "kappa": "m", "zeta": "m", "v_xi": "m/s",
+             "v_kappa": "m/s", "v_zeta": "m/s", "eccentricity": "-", "h_min": "m", "contact_load": "N",
+             "friction_torque": "N.m"}
+    t = np.asarray(result.t, float)
+    signals = [Signal(result.load, t, name="W", unit="N"), Signal(result.speed, t, name="n", unit="rpm")]
+    for name in (*OUTPUTS, *FLAGS):
+        values = np.asarray(result.outputs[name], float if name in OUTPUTS else np.uint8)
+        signals.append(Signal(values, t, name=name, unit=units.get(name, "")))
+    mdf = MDF(version="4.10")
+    mdf.append(signals, comment="wlbfmu replay: bearing FMU outputs on the log's time base")
+    path = Path(path)
+    mdf.save(path, overwrite=True)
     return path
 
 

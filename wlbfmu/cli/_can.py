@@ -33,6 +33,7 @@ def bridge_options() -> argparse.ArgumentParser:
     g.add_argument("--publish", metavar="INTERFACE:CHANNEL",
                    help="send BearingStatus result frames on this bus, e.g. virtual:results")
     g.add_argument("--out", metavar="DIR", help="folder for replay.csv, replay.png and summary.json")
+    g.add_argument("--mf4", action="store_true", help="also write replay.mf4 (needs the mf4 extra, asammdf)")
     g.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     return p
 
@@ -57,13 +58,15 @@ def settings(args: argparse.Namespace):
 
 def report(result, args: argparse.Namespace, source: str) -> int:
     """Write the outputs (when --out) and print the summary."""
-    from wlbfmu.canbridge.replay import write_csv, write_plot, write_summary
+    from wlbfmu.canbridge.replay import write_csv, write_mf4, write_plot, write_summary
 
     extra: dict[str, Any] = {"source": source}
     if args.out:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         extra["csv"] = str(write_csv(result, out / "replay.csv"))
+        if args.mf4:
+            extra["mf4"] = str(write_mf4(result, out / "replay.mf4"))
         if result.t.size:
             extra["png"] = str(write_plot(result, out / "replay.png", title=source))
         extra["summary"] = str(out / "summary.json")
@@ -98,7 +101,7 @@ def report(result, args: argparse.Namespace, source: str) -> int:
         print(f"  bus silent: {len(s['gaps'])} gap(s), longest {max(b - a for a, b in s['gaps']):.2f} s")
     if result.published:
         print(f"  published {result.published} BearingStatus frames")
-    for key in ("csv", "png", "summary"):
+    for key in ("csv", "mf4", "png", "summary"):
         if key in extra:
             print(f"  wrote {extra[key]}")
     return 0
