@@ -376,3 +376,14 @@ def test_mapping_parse_errors_say_what_was_expected():
         parse_map("torque=ShaftTorque.Torque")
     assert parse_map("n=Shaft.Rad*9.5493").scale == pytest.approx(9.5493)
     assert math.isclose(parse_map("W=A.B*2*3-5").offset, -5.0)
+
+
+def test_realtime_pacing_follows_the_log_clock(bearing_fmu, frames):
+    """--realtime --speed-factor 10: 2 s of log take at least 0.2 s of wall time."""
+    part = [f for f in frames if f.timestamp - frames[0].timestamp < 2.0]
+    t0 = time.perf_counter()
+    r = replay_log(iter(part), DBC, bearing_fmu, MAPS, pace=10.0)
+    wall = time.perf_counter() - t0
+    log_span = part[-1].timestamp - part[0].timestamp
+    assert wall >= log_span / 10.0
+    assert r.counts["read"] == len(part)
