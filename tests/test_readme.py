@@ -65,3 +65,32 @@ def test_demo_from_a_clean_checkout_in_a_fresh_venv(tmp_path):
     for png in ("startup.png", "replay.png"):
         assert (out / png).stat().st_size > 1000
     assert (out / "WlbfmuBearing.fmu").is_file()
+
+
+def _readme_wlbfmu_commands() -> list[list[str]]:
+    """Every `wlbfmu ...` command in the README's bash blocks (continuations joined)."""
+    import re
+    import shlex
+
+    cmds = []
+    for block in re.findall(r"```bash\n(.*?)```", README.read_text(), flags=re.S):
+        text = block.replace("\\\n", " ")
+        for line in text.splitlines():
+            for part in line.split("&&"):
+                part = part.split("#")[0].strip()
+                if part.startswith("wlbfmu "):
+                    cmds.append(shlex.split(part)[1:])
+    return cmds
+
+
+def test_readme_wlbfmu_commands_parse():
+    """The copyable commands in the README are valid for the command line as built."""
+    from wlbfmu.cli import build_parser
+
+    cmds = _readme_wlbfmu_commands()
+    assert len(cmds) >= 8
+    names = {c[0] for c in cmds}
+    assert {"demo", "build", "map", "sweep", "replay", "monitor"} <= names
+    parser = build_parser()
+    for args in cmds:
+        parser.parse_args(args)  # argparse exits (SystemExit) on an unknown option
