@@ -387,3 +387,11 @@ def test_realtime_pacing_follows_the_log_clock(bearing_fmu, frames):
     log_span = part[-1].timestamp - part[0].timestamp
     assert wall >= log_span / 10.0
     assert r.counts["read"] == len(part)
+
+
+def test_missing_fmu_is_an_input_error(capsys, tmp_path):
+    code = main(["replay", str(BLF), "--dbc", str(DBC), "--fmu", str(tmp_path / "none.fmu")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "--fmu" in err
+    assert "wlbfmu build" in err

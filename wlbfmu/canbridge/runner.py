@@ -8,7 +8,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from ..errors import FmuRunError, MappingError
+from ..errors import FmuRunError, InputError, MappingError
 
 __all__ = ["OUTPUTS", "FmuRunner", "capturing_callbacks"]
 
@@ -55,8 +55,10 @@ class FmuRunner:
 
     Raises
     ------
+    InputError
+        The file is missing, unreadable, or not a wlbfmu bearing FMU.
     FmuRunError
-        The file is missing or not an FMU with inputs ``W`` and ``n``, or it fails to initialise.
+        It fails to initialise.
     MappingError
         A parameter name the FMU does not have.
     """
@@ -67,15 +69,16 @@ class FmuRunner:
 
         path = Path(path)
         if not path.is_file():
-            raise FmuRunError(f"FMU {path} not found; build one with `wlbfmu build` (e.g. --preset rig)")
+            raise InputError("--fmu", str(path), "an existing FMU file (build one with `wlbfmu build`)")
         try:
             self.md = read_model_description(str(path))
         except Exception as exc:  # noqa: BLE001 - fmpy raises zip, XML and validation errors alike
-            raise FmuRunError(f"{path} is not a readable FMU: {exc}") from None
+            raise InputError("--fmu", str(path), f"a readable FMU ({exc})") from None
         self.variables = {v.name: v for v in self.md.modelVariables}
         missing = [n for n in ("W", "n", *OUTPUTS, *FLAGS) if n not in self.variables]
         if missing:
-            raise FmuRunError(f"{path} is not a wlbfmu bearing FMU: it lacks {', '.join(missing)}")
+            lacks = ", ".join(missing)
+            raise InputError("--fmu", str(path), f"a wlbfmu bearing FMU (this one lacks {lacks})")
         self._dir = tempfile.mkdtemp(prefix="wlbfmu_fmu_")
         self.unzip = extract(str(path), self._dir)
         self.meta = self._table_meta()
