@@ -97,3 +97,31 @@ def test_batched_propagator_equals_stepping_piece_by_piece():
     for k in range(7):
         z = Phi @ z + G0 * u[k] + G1 * (u[k + 1] - u[k])
     np.testing.assert_allclose(P @ z0 + G @ u, z, rtol=1e-10, atol=1e-10 * np.abs(z).max())
+
+
+def test_table_repairs_a_node_by_continuation_in_speed(monkeypatch):
+    """A node that failed on its load line is re-solved from its neighbour at the next speed."""
+    import wlbfmu.table as table_mod
+    from solver import Bearing, Grid
+    from solver.sweep import run_lines as real_run_lines
+
+    bearing = Bearing(grid=Grid(n_theta=48, n_axial=13))
+    loads, speeds = table_mod.table_nodes((2000.0, 4000.0, 2), (100.0, 400.0, 2))
+    calls = []
+
+    def first_pass_fails_one(lines, pool=None, progress=None, task=None):
+        out = real_run_lines(lines, pool, progress)
+        calls.append(len(lines))
+        if len(calls) == 1:  # the first pass: make (W = 2000 N, n = 400 r/min) fail
+            rec = out[1][0]
+            out[1][0] = type(rec)(**{**rec.__dict__, "converged": False, "message": "forced failure"})
+        return out
+
+    monkeypatch.setattr(table_mod, "run_lines", first_pass_fails_one)
+    t = table_mod.build_table(bearing, loads, speeds)
+    assert calls == [2, 1]  # one repair line
+    monkeypatch.setattr(table_mod, "run_lines", real_run_lines)
+    ref = table_mod.build_table(bearing, loads, speeds)
+    # the repaired node is a warm-started equilibrium, the reference a cold one: both meet the force
+    # tolerance 1e-4 W, not at the same point (as tests/test_sweep.py measures, ≤ 3e-4 relative)
+    np.testing.assert_allclose(t.data, ref.data, rtol=1e-3, atol=1e-9)

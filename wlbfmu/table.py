@@ -109,14 +109,15 @@ def build_table(bearing: Bearing, loads: Sequence[float], speeds: Sequence[float
              for j, s in enumerate(speeds)]
     t0 = time.perf_counter()
     results = run_lines(lines, pool, progress)
+    records = {(i, j): rec for j, recs in enumerate(results) for i, rec in enumerate(recs)}
+    _repair(records, bearing, loads, speeds, pool)
     seconds = time.perf_counter() - t0
     data = np.empty((loads.size, speeds.size, len(FIELDS)))
     failed = []
-    for j, recs in enumerate(results):
-        for i, rec in enumerate(recs):
-            if not rec.converged:
-                failed.append(f"W = {loads[i]:g} N, n = {speeds[j] / RPM:g} r/min: {rec.message}")
-            data[i, j] = _row(rec)
+    for (i, j), rec in sorted(records.items()):
+        if not rec.converged:
+            failed.append(f"W = {loads[i]:g} N, n = {speeds[j] / RPM:g} r/min: {rec.message}")
+        data[i, j] = _row(rec)
     if failed:
         raise TableError(f"{len(failed)} of {data.shape[0] * data.shape[1]} table nodes did not converge; "
                          "narrow the ranges or refine tolerances: " + "; ".join(failed))
@@ -136,6 +137,30 @@ def build_table(bearing: Bearing, loads: Sequence[float], speeds: Sequence[float
         "nodes": int(loads.size * speeds.size),
     }
     return OperatingTable(loads, speeds, data, meta)
+
+
+def _repair(records: dict, bearing: Bearing, loads: np.ndarray, speeds: np.ndarray,
+            pool: Executor | None) -> None:
+    """Second chance for nodes that failed along their load line: continuation across speed.
+
+    Each failed node is re-solved warm-started from a converged neighbour at the next lower (else
+    higher) speed, at the same load: the first pass runs along load at fixed speed and starts cold
+    at the lowest load, which a soft bush (the rig preset) cannot always take. Nodes still failing
+    stay flagged.
+    """
+    lines = []
+    for (i, j), rec in records.items():
+        if rec.converged:
+            continue
+        for jj in (j - 1, j + 1):
+            if 0 <= jj < speeds.size and records[(i, jj)].converged:
+                cases = (Case(bearing, float(loads[i]), float(speeds[jj])),
+                         Case(bearing, float(loads[i]), float(speeds[j])))
+                lines.append(Line(cases, (), (i, j)))
+                break
+    for line, recs in zip(lines, run_lines(lines, pool), strict=True):
+        if recs[-1].converged:
+            records[line.tag] = recs[-1]
 
 
 def save_table(table: OperatingTable, path: str | Path) -> Path:
