@@ -65,7 +65,10 @@ class FmuRunner:
 
     def __init__(self, path: str | Path, params: dict | None = None) -> None:
         from fmpy import extract, read_model_description
+        from fmpy.fmi1 import FMICallException
         from fmpy.fmi2 import FMU2Slave
+
+        self._refused = FMICallException  # what a refused step raises (imported once, not per step)
 
         path = Path(path)
         if not path.is_file():
@@ -149,12 +152,10 @@ class FmuRunner:
             Outputs after the step (:data:`OUTPUTS`, :data:`FLAGS`); None when the FMU refused
             the step (its log says why; the state is unchanged).
         """
-        from fmpy.fmi1 import FMICallException
-
         self.fmu.setReal(self._in, [load, speed])
         try:
             self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-        except FMICallException:
+        except self._refused:
             return None
         return self.fmu.getReal(self._out), self.fmu.getBoolean(self._flags)
 
