@@ -10,7 +10,8 @@
    ``shaftline.ssp`` (SSP 1.0: ``SystemStructure.ssd`` + the FMUs) with the same connections:
    shaftline.W → bearing.W, shaftline.n → bearing.n, bearing.friction_torque →
    shaftline.friction_torque.
-3. Runs the start-up from rest to cruise (the shaft line's speed ramp) (a) in libcosim through
+3. Runs the start-up from rest to cruise (the shaft line's speed ramp), each master in its own
+   process, (a) in libcosim through
    libcosimpy's ``CosimExecution.from_osp_config_file`` (skipped where libcosimpy is absent) and
    (b) with ``fmpy.ssp.simulation.simulate_ssp``. Both masters are fixed-step Jacobi: every
    connected input holds the other FMU's output from the end of the previous step (a one-step
@@ -48,6 +49,8 @@ CONNECTIONS = (
 RECORDED = (("shaftline", "n"), ("shaftline", "W"), ("shaftline", "n_command"), ("shaftline", "motor_torque"),
             ("bearing", "lambda_max"), ("bearing", "friction_torque"), ("bearing", "xi"),
             ("bearing", "eccentricity"))
+#: Exit status of a child run whose master is not installed (libcosimpy absent).
+MASTER_ABSENT = 5
 OSP_NS = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 SSD_NS = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC_NS = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -242,13 +245,48 @@ def plot(runs: dict[str, dict], path: Path, cross: dict) -> None:
     plt.close(fig)
 
 
+def _in_own_process(master: str, source: Path, stop: float, step: float) -> dict[str, np.ndarray] | None:
+    """Run one master in a child process, as a host application would.
+
+    Both masters in one process load the pythonfmu binaries of the same two FMUs twice (libcosim's
+    copies and fmpy's); the process then aborted at exit in about 1 run of 7 ("corrupted
+    double-linked list", after all results were written), while each master alone never did in
+    15 runs. A process per master avoids the double load.
+    """
+    series = source.parent / f"{master}_series.npz"
+    proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--master", master, "--source",
+                           str(source), "--time", repr(stop), "--step", repr(step), "--series", str(series)],
+                          capture_output=True, text=True, check=False)
+    if proc.returncode == MASTER_ABSENT:
+        return None
+    if proc.returncode != 0 or not series.is_file():
+        raise SystemExit(f"the {master} run failed (exit {proc.returncode}): {proc.stderr[-1500:]}")
+    with np.load(series) as z:
+        return {k: z[k] for k in z.files}
+
+
+def _master_main(args) -> int:
+    """Child-process entry: run one master, save its series to ``--series``."""
+    run = run_osp if args.master == "osp" else run_ssp
+    series = run(args.source, args.time, args.step)
+    if series is None:
+        return MASTER_ABSENT
+    np.savez(args.series, **series)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--master", choices=("osp", "ssp"), help=argparse.SUPPRESS)
+    ap.add_argument("--source", type=Path, help=argparse.SUPPRESS)
+    ap.add_argument("--series", type=Path, help=argparse.SUPPRESS)
     ap.add_argument("--bearing-fmu", type=Path)
     ap.add_argument("--time", type=float, default=30.0, help="simulated time [s] (default 30)")
     ap.add_argument("--step", type=float, default=0.01, help="communication step [s] (default 0.01)")
     ap.add_argument("--out", type=Path, default=Path("shaftline-cosim"))
     args = ap.parse_args(argv)
+    if args.master:
+        return _master_main(args)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     fmus = {"shaftline": build_shaftline(out), "bearing": bearing_fmu(args.bearing_fmu, out)}
@@ -256,11 +294,11 @@ def main(argv: list[str] | None = None) -> int:
     structure = write_osp_structure(out, args.step)
     ssp = write_ssp(out, fmus)
     runs = {}
-    osp = run_osp(structure, args.time, args.step)
+    osp = _in_own_process("osp", structure, args.time, args.step)
     if osp is not None:
         runs["libcosim (OSP)"] = osp
         write_csv(osp, out / "osp.csv")
-    runs["fmpy SSP"] = run_ssp(ssp, args.time, args.step)
+    runs["fmpy SSP"] = _in_own_process("ssp", ssp, args.time, args.step)
     write_csv(runs["fmpy SSP"], out / "ssp.csv")
     cross = {label: crossing(s) for label, s in runs.items()}
     summary = {"time_s": args.time, "step_s": args.step, "crossing": cross,
