@@ -1,6 +1,7 @@
 """Print one of the README's two quickstart commands: ``demo`` (the first) or ``test`` (the second).
 
-CI runs exactly what the README says: ``.ci/run`` evaluates ``python3 .ci/readme_commands.py test``.
+CI runs exactly what the README says: ``.ci/run`` evaluates the output of
+``python3 .ci/readme_commands.py test`` as written, outside any activated virtual environment.
 """
 
 from __future__ import annotations
