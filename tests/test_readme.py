@@ -119,10 +119,11 @@ def test_quickstart_on_the_system_python(tmp_path):
     proc = _run(test, clone, {**env, _INNER: "1", "PYTEST_ADDOPTS": _INNER_SELECTION})
     assert proc.returncode == 0, (proc.stdout[-3000:], proc.stderr[-3000:])
     assert "2 passed" in proc.stdout, proc.stdout[-1500:]
-    # the editable install points at the clone, not at this checkout
+    # the editable install points at the clone, not at this checkout (run from outside both, as
+    # `python -c` puts its working folder first on sys.path)
     where = subprocess.run([str(clone / ".venv" / "bin" / "python"), "-c",
                             "import wlbfmu; print(wlbfmu.__file__)"],
-                           capture_output=True, text=True, check=True, env=env).stdout.strip()
+                           capture_output=True, text=True, check=True, env=env, cwd=tmp_path).stdout.strip()
     assert Path(where).resolve().is_relative_to(clone.resolve())
 
 
