@@ -158,28 +158,29 @@ class WlbfmuBearing(Fmi2Slave):
         return self._runtime.prepare(float(self.W), float(self.n) * RPM, self.m_j, self.m_b, self.k_s,
                                      self.delta, self.mu_c, self.update_tolerance)
 
-    def _update_outputs(self, q: float) -> None:
+    def _update_outputs(self, q: float) -> bool:
+        """Set every output from the state and the operating point; False (nothing set) if any
+        value would be non-finite."""
         r = self._runtime
         op = self._prepare()
         st = op["state"]
         v = st.values
-        (self.xi, self.kappa, self.zeta, self.v_xi, self.v_kappa, self.v_zeta,
-         self.a_xi, self.a_kappa, self.a_zeta) = r.outputs(q)
-        self.q = q
-        self.lambda_max = op["lambda_max"]
-        self.frequency = op["frequency"]
+        contact = max(v["contact_load"], 0.0)
+        friction = v["viscous_friction"] + self.mu_c * contact
+        values = (*r.outputs(q), q, op["lambda_max"], op["frequency"], v["eccentricity"], v["attitude"],
+                  v["h_min"], contact, max(v["k_c"], 0.0), friction,
+                  friction * r.table.meta["geometry"]["radius"])
+        if not all(math.isfinite(x) for x in values):
+            return False
+        (self.xi, self.kappa, self.zeta, self.v_xi, self.v_kappa, self.v_zeta, self.a_xi, self.a_kappa,
+         self.a_zeta, self.q, self.lambda_max, self.frequency, self.eccentricity, self.attitude, self.h_min,
+         self.contact_load, self.k_c, self.friction_force, self.friction_torque) = values
         self.stable = self.lambda_max <= 0.0
-        self.eccentricity = v["eccentricity"]
-        self.attitude = v["attitude"]
-        self.h_min = v["h_min"]
-        self.contact_load = max(v["contact_load"], 0.0)
-        self.k_c = max(v["k_c"], 0.0)
-        self.friction_force = v["viscous_friction"] + self.mu_c * self.contact_load
-        self.friction_torque = self.friction_force * r.table.meta["geometry"]["radius"]
         reg = r.table.meta["regime"]
         frac = v["contact_fraction"]
         self.regime = 0 if frac < reg["hydrodynamic"] else (2 if frac > reg["boundary"] else 1)
         self.out_of_range = st.clamped
+        return True
 
     def exit_initialization_mode(self):
         if not self._check():
@@ -189,9 +190,27 @@ class WlbfmuBearing(Fmi2Slave):
         problem = self._check()
         if not problem and not (math.isfinite(step_size) and step_size > 0):
             problem = f"step size {step_size!r} is invalid: expected > 0 s"
+        if not problem and not math.isfinite(current_time + step_size):
+            problem = f"step end {current_time!r} + {step_size!r} s is not a finite time"
         if problem:
             self.log(f"t = {current_time:g} s: {problem}; step refused, state kept", Fmi2Status.error)
             return False
+        r = self._runtime
+        z0 = r.z.copy()
+        try:
+            with np.errstate(all="ignore"):  # a non-finite result is caught below, not warned
+                done = self._advance(current_time, step_size)
+        except Exception as exc:  # noqa: BLE001 - the FMI boundary: a raise here is fmi2Fatal
+            done = f"{type(exc).__name__}: {exc}"
+        if done is not True:
+            r.z = z0
+            self.log(f"t = {current_time:g} s: the state cannot be advanced by {step_size!r} s ({done}); "
+                     "step refused, state kept", Fmi2Status.error)
+            return False
+        return True
+
+    def _advance(self, current_time: float, step_size: float):
+        """The step proper: True, or why the state cannot be advanced (nothing has been set)."""
         r = self._runtime
         op = self._prepare()
         clamped = op["state"].clamped
@@ -205,21 +224,25 @@ class WlbfmuBearing(Fmi2Slave):
         scale = self.excitation_scale if self.excitation_on else 0.0
         if scale:
             r.excitation_for(self.seed, self.excitation_period)
-        q = r.advance(current_time, step_size, scale)
         limit = self.saturation_limit or r.table.meta["geometry"]["clearance"]
-        ratio = r.saturate(limit)
-        sat = ratio > 1.0
-        if sat and not self._warned_saturation:
-            self.log(f"t = {current_time:g} s: the linear vibration reached {limit:g} m (lambda_max = "
-                     f"{op['lambda_max']:.4g} 1/s); motion scaled back, output 'saturated' set",
-                     Fmi2Status.warning)
-            self._warned_saturation = True
-        elif self._warned_saturation and ratio < 0.5 and op["lambda_max"] <= 0.0:
-            # the excursion is over (stable again and the motion has decayed): warn again next time;
-            # while unstable, an oscillation passes through zero without ending the excursion
-            self._warned_saturation = False
-        self._update_outputs(q)
-        self.saturated = sat
+        q, ratio = r.advance(current_time, step_size, scale, limit)
+        if not np.isfinite(r.z).all():
+            return "non-finite state"
+        saturated = self.saturated
+        if current_time + step_size != current_time:  # a step that does not move time keeps the flags
+            saturated = ratio > 1.0
+            if saturated and not self._warned_saturation:
+                self.log(f"t = {current_time:g} s: the linear vibration reached {limit:g} m (lambda_max = "
+                         f"{op['lambda_max']:.4g} 1/s); motion scaled back, output 'saturated' set",
+                         Fmi2Status.warning)
+                self._warned_saturation = True
+            elif self._warned_saturation and ratio < 0.5 and op["lambda_max"] <= 0.0:
+                # the excursion is over (stable again and the motion has decayed): warn again next time;
+                # while unstable, an oscillation passes through zero without ending the excursion
+                self._warned_saturation = False
+        if not self._update_outputs(q):
+            return "non-finite output"
+        self.saturated = saturated
         return True
 
     # -- fast getters: the importer reads every output each step ------------------------------------

@@ -41,8 +41,20 @@ LOG_FIELDS = {"contact_load": 1e-3, "contact_fraction": 1e-9, "k_c": 1.0}
 RPM = math.pi / 30.0
 #: Tolerance [sample intervals] for a time to count as on the excitation's sample grid.
 GRID_SNAP = 1e-6
-#: Sub-step discretisations kept per operating point before the cache is cleared.
-MAX_CACHED_STEPS = 256
+#: Floats of cached discretisations kept per operating point before the cache is cleared
+#: (4e6 floats = 32 MB: a few whole-period propagators of a 2 s, 10 kHz record).
+MAX_CACHED_FLOATS = 4_000_000
+#: Velocity scaling of ``discretise`` uses at least this step [s]: 1/h overflows for h ≤ 1e-308.
+SCALE_FLOOR = 1e-9
+#: Longest single exponential [s]: expm(A·h) of the stiff SI system loses the decay to round-off
+#: (NaN) near h = 1e6 s; longer free motion is Φ(h)ᵏ by squaring.
+SEGMENT_MAX = 1.0
+#: Growth allowed over one chunk of an unstable step, as λ_max·h [-]: e^20 ≈ 5e8 times the
+#: saturation bound stays far from overflow, and the motion is saturated after every chunk.
+CHUNK_GROWTH = 20.0
+#: Chunks of an unstable step actually integrated; beyond this the saturated (non-physical)
+#: motion's phase is not tracked: the step integrates one chunk, then its last MAX_CHUNKS chunks.
+MAX_CHUNKS = 64
 
 
 # --- monotone cubic interpolation (Fritsch–Butland / PCHIP, as scipy.interpolate) ---------
@@ -237,7 +249,7 @@ def discretise(A: np.ndarray, b: np.ndarray, h: float):
     n = A.shape[0]
     half = n // 2
     d = np.ones(n + 2)
-    d[half:n] = 1.0 / h  # velocities in units of displacement per step
+    d[half:n] = 1.0 / max(h, SCALE_FLOOR)  # velocities in displacement per step
     E = np.zeros((n + 2, n + 2))
     E[:n, :n] = A * h
     E[:n, n] = b * h
@@ -245,6 +257,18 @@ def discretise(A: np.ndarray, b: np.ndarray, h: float):
     F = expm(E * d[None, :] / d[:, None])
     F = F * d[:, None] / d[None, :]
     return F[:n, :n], F[:n, n], F[:n, n + 1]
+
+
+def _power(P: np.ndarray, k: int) -> np.ndarray:
+    """Pᵏ by binary powering (k ≥ 1)."""
+    result = None
+    while True:
+        if k & 1:
+            result = P if result is None else result @ P
+        k >>= 1
+        if not k:
+            return result
+        P = P @ P
 
 
 # --- the asperity excitation (MODEL.md §8), the same construction as solver.excitation -------
@@ -310,6 +334,7 @@ class BearingRuntime:
         self.z = np.zeros(6)
         self._key = None
         self._step_cache: dict = {}
+        self._cache_floats = 0
         self.excitation: Excitation | None = None
         self._exc_key = None
 
@@ -350,6 +375,7 @@ class BearingRuntime:
                     "acc": A[3:].copy(), "acc_q": bvec[3:].copy()}
         self._key = key
         self._step_cache = {}
+        self._cache_floats = 0
         return self._op
 
     def excitation_for(self, seed: int, duration: float) -> Excitation:
@@ -361,16 +387,22 @@ class BearingRuntime:
         return self.excitation
 
     # -- stepping ----------------------------------------------------------------------------------
-    def _segment(self, h: float):
-        """(Φ, Γ0, Γ1) of one sub-step of length h [s] (cached per operating point)."""
-        key = ("seg", h)
+    def _cache(self, key, make):
+        """Cached discretisation ``make()`` under ``key``; the cache is bounded in floats."""
         cached = self._step_cache.get(key)
         if cached is None:
-            if len(self._step_cache) > MAX_CACHED_STEPS:
+            cached = make()
+            size = sum(np.size(a) for a in cached)
+            if self._cache_floats + size > MAX_CACHED_FLOATS:
                 self._step_cache.clear()
-            cached = discretise(self._op["A"], self._op["b"], h)
+                self._cache_floats = 0
             self._step_cache[key] = cached
+            self._cache_floats += size
         return cached
+
+    def _segment(self, h: float):
+        """(Φ, Γ0, Γ1) of one sub-step of length h [s] (cached per operating point)."""
+        return self._cache(("seg", h), lambda: discretise(self._op["A"], self._op["b"], h))
 
     def _propagator(self, H: float, m: int):
         """(Φᵐ, G) for m equal sub-steps of H/m: z_m = Φᵐ z_0 + G [u_0 … u_m].
@@ -379,10 +411,9 @@ class BearingRuntime:
         Φ^{m−1−j}(Γ0 − Γ1) + Φ^{m−j} Γ1 (each term where its index is valid). The powers
         Φ⁰ … Φ^{m−1} come from log2(m) batched products (doubling).
         """
-        key = ("uniform", H, m)
-        cached = self._step_cache.get(key)
-        if cached is not None:
-            return cached
+        return self._cache(("uniform", H, m), lambda: self._make_propagator(H, m))
+
+    def _make_propagator(self, H: float, m: int):
         Phi, G0, G1 = self._segment(H / m)
         powers = np.empty((m, 6, 6))
         powers[0] = np.eye(6)
@@ -398,39 +429,115 @@ class BearingRuntime:
         G[:, :m] += X[::-1].T  # j = 0 … m−1 ← p = m−1−j
         G[:, 1:] += Y[::-1].T  # j = 1 … m ← p = m−j
         P = powers[m - 1] @ Phi
-        self._step_cache[key] = (P, G)
         return P, G
 
-    def advance(self, t: float, H: float, q_scale: float) -> float:
-        """Advance the state over [t, t + H] [s]; returns q(t + H) [m] (0 when off).
+    def _on_grid(self, first: int, m: int, q_scale: float) -> float:
+        """Advance over samples ``first`` … ``first + m`` of the excitation; returns the last u.
 
-        q(t) is linear between its samples, so the step is split at the sample times inside it
-        and every piece is integrated exactly (first-order hold). When the step starts and ends
-        on the sample grid (the usual fixed-step case) the pieces are equal and one cached
-        product does the whole step.
+        At most one record period is batched at a time: whole periods repeat the same input, so
+        k of them are z ← Pᵏ z + (I + P + … + P^{k−1}) c with c = G u_period, taken by doubling
+        (memory bounded by one period whatever the step length).
         """
         exc = self.excitation
+        n = exc.n
+        k, r = divmod(m, n) if m > n else (0, m)
+        if k:
+            P, G = self._propagator(n / exc.rate, n)
+            c = G @ (q_scale * exc.samples(first, n + 1))
+            Pk, Sk = np.eye(6), np.zeros((6, 6))  # P^done and the sum of P^0 … P^(done−1)
+            Pa, Sa = P, np.eye(6)  # the same for a = 2^j periods
+            j = k
+            while j:
+                if j & 1:
+                    Sk = Sk + Pk @ Sa
+                    Pk = Pk @ Pa
+                j >>= 1
+                if j:
+                    Sa = Sa + Pa @ Sa
+                    Pa = Pa @ Pa
+            self.z = Pk @ self.z + Sk @ c
+            first += k * n
+        if r:
+            P, G = self._propagator(r / exc.rate, r)
+            u = q_scale * exc.samples(first, r + 1)
+            self.z = P @ self.z + G @ u
+            return float(u[-1])
+        return float(q_scale * exc.q[first % n])
+
+    def _piece(self, t0: float, t1: float, q_scale: float) -> float:
+        """Advance over [t0, t1] inside one sample interval (q linear): one FOH segment."""
+        u0, u1 = q_scale * self.excitation.at(np.array([t0, t1]))
+        if t1 > t0:
+            Phi, G0, G1 = self._segment(t1 - t0)
+            self.z = Phi @ self.z + G0 * u0 + G1 * (u1 - u0)
+        return float(u1)
+
+    def _advance_exact(self, t: float, H: float, q_scale: float) -> float:
+        """Exact (FOH) advance over [t, t + H] without saturation; returns q(t + H) [m]."""
+        exc = self.excitation
         if exc is None or q_scale == 0.0:
-            P, _ = self._propagator(H, 1)
-            self.z = P @ self.z
+            k = max(1, math.ceil(H / SEGMENT_MAX))
+            P, _ = self._propagator(H / k, 1)
+            self.z = _power(P, k) @ self.z
             return 0.0
         a, b = t * exc.rate, (t + H) * exc.rate  # step ends in sample units
         ra, rb = round(a), round(b)
-        if abs(a - ra) < GRID_SNAP and abs(b - rb) < GRID_SNAP and rb > ra:
-            # on the sample grid: equal pieces of one sample, one cached product
-            P, G = self._propagator(H, rb - ra)
-            u = q_scale * exc.samples(ra, rb - ra + 1)
-            self.z = P @ self.z + G @ u
-            return float(u[-1])
-        k0 = math.floor(a + GRID_SNAP) + 1
-        k1 = math.ceil(b - GRID_SNAP) - 1
-        inner = np.arange(k0, k1 + 1) / exc.rate if k1 >= k0 else np.empty(0)
-        times = np.concatenate([[t], inner, [t + H]])
-        u = q_scale * exc.at(times)
-        for i in range(times.size - 1):
-            Phi, G0, G1 = self._segment(float(times[i + 1] - times[i]))
-            self.z = Phi @ self.z + G0 * u[i] + G1 * (u[i + 1] - u[i])
-        return float(u[-1])
+        ka = ra if abs(a - ra) < GRID_SNAP else math.ceil(a)
+        kb = rb if abs(b - rb) < GRID_SNAP else math.floor(b)
+        if kb <= ka:  # inside one sample interval
+            return self._piece(t, t + H, q_scale)
+        # q(t) is linear between samples: an off-grid head, whole samples, an off-grid tail
+        if abs(a - ra) >= GRID_SNAP:
+            self._piece(t, ka / exc.rate, q_scale)
+        q = self._on_grid(ka, kb - ka, q_scale)
+        if abs(b - rb) >= GRID_SNAP:
+            q = self._piece(kb / exc.rate, t + H, q_scale)
+        return q
+
+    def advance(self, t: float, H: float, q_scale: float, bound: float = math.inf) -> tuple[float, float]:
+        """Advance the state over [t, t + H] [s], bounded by ``bound`` [m].
+
+        q(t) is linear between its samples, so the step is split at the sample times inside it
+        and every piece is integrated exactly (first-order hold); whole samples are batched (one
+        cached product per step on the sample grid, whole record periods in closed form). At an
+        unstable operating point the step is cut into chunks of λ_max·h ≤ CHUNK_GROWTH and the
+        motion saturated after each, so no step length overflows.
+
+        Returns
+        -------
+        q : float
+            q(t + H) [m] (0 when the excitation is off).
+        peak : float
+            Largest displacement reached at a chunk end, as a fraction of ``bound`` (> 1: it was
+            saturated).
+        """
+        if t + H == t:  # the step does not move time
+            return self._q_now(t, q_scale), self.peak(bound)
+        lam = self._op["lambda_max"]
+        chunks = max(1, math.ceil(min(lam * H / CHUNK_GROWTH, 1e15))) if lam > 0.0 else 1
+        if chunks == 1:
+            q = self._advance_exact(t, H, q_scale)
+            return q, self.saturate(bound)
+        h = H / chunks
+        starts = range(chunks)
+        if chunks > MAX_CHUNKS:  # one chunk, then the last MAX_CHUNKS (see MAX_CHUNKS)
+            starts = [0, *range(chunks - MAX_CHUNKS, chunks)]
+        peak, q = 0.0, 0.0
+        for i in starts:
+            t0 = t + i * h
+            t1 = t + H if i == chunks - 1 else t + (i + 1) * h
+            q = self._advance_exact(t0, t1 - t0, q_scale)
+            peak = max(peak, self.saturate(bound))
+        return q, peak
+
+    def _q_now(self, t: float, q_scale: float) -> float:
+        if self.excitation is None or q_scale == 0.0:
+            return 0.0
+        return float(q_scale * self.excitation.at(np.array([t]))[0])
+
+    def peak(self, bound: float) -> float:
+        """Largest displacement as a fraction of ``bound`` [-]."""
+        return float(np.abs(self.z[:3]).max()) / bound
 
     def outputs(self, q: float) -> list[float]:
         """x, v, a of (ξ, κ, ζ) [m, m/s, m/s²] from the state and the current q, as 9 floats."""

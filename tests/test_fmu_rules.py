@@ -1,0 +1,122 @@
+"""The bearing FMU under the FMI 2.0 rules a co-simulation master relies on.
+
+No step of any length returns a non-finite value under fmi2OK; a state that cannot be advanced
+is refused and kept; a step that does not move time is a no-op; wrong calls never kill the
+instance. The FMU is the session build of tests/conftest.py (``bearing_fmu``), or the FMU named
+by the environment variable ``WLBFMU_TEST_FMU`` (to run these checks against another build).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+fmpy = pytest.importorskip("fmpy")
+from fmpy import extract, simulate_fmu  # noqa: E402
+from fmpy.fmi1 import FMICallException  # noqa: E402
+
+from .test_fmu import Slave  # noqa: E402
+
+#: The paper's divergent corner of the test table (λ_max ≈ +1e3 1/s at 8 kN, 10-50 r/min:
+#: tests/test_fmu.py measures it) and Table 3's stable point.
+UNSTABLE = {"W": 8000.0, "n": 10.0}
+STABLE = {"W": 2500.0, "n": 400.0}
+#: Step lengths from sub-denormal to 11.6 days [s].
+STEPS = (1e-310, 1e-300, 1e-30, 1e-12, 1e-9, 3.7e-4, 1e-3, 0.1, 1.0, 100.0, 1000.0, 1e6)
+OUTPUTS = ("xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta", "a_xi", "a_kappa", "a_zeta", "q",
+           "lambda_max", "frequency", "friction_force")
+
+
+@pytest.fixture(scope="module")
+def fmu(request):
+    path = os.environ.get("WLBFMU_TEST_FMU")
+    return path if path else str(request.getfixturevalue("bearing_fmu"))
+
+
+@pytest.fixture(scope="module")
+def unzipped(fmu, tmp_path_factory):
+    return extract(fmu, str(tmp_path_factory.mktemp("unzip_rules")))
+
+
+@pytest.fixture
+def slave(fmu, unzipped):
+    s = Slave(fmu, unzipped, "rules")
+    yield s
+    s.close()
+
+
+def _step(slave: Slave, t: float, h: float) -> bool:
+    """doStep; True on fmi2OK, False on fmi2Discard (anything else raises)."""
+    try:
+        slave.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+    except FMICallException as exc:
+        if "discard" not in str(exc):
+            raise
+        return False
+    return True
+
+
+# --- item: no non-finite value under fmi2OK, whatever the step length ----------------------------
+
+
+def test_long_steps_at_an_unstable_point_stay_finite_and_say_saturated(fmu):
+    """0.1 s steps at 8 kN, 10 r/min (λ_max > 0), then a stable point: finite throughout."""
+    t = np.array([0.0, 0.5, 0.5, 1.0])
+    signal = np.array([(0.0, 8000.0, 10.0), (0.5, 8000.0, 10.0), (0.5, 2500.0, 400.0), (1.0, 2500.0, 400.0)],
+                      dtype=[("time", float), ("W", float), ("n", float)])
+    assert t.size == signal.size
+    res = simulate_fmu(fmu, stop_time=1.0, output_interval=0.1, input=signal,
+                       output=["xi", "v_xi", "a_xi", "lambda_max", "saturated"])
+    for name in ("xi", "v_xi", "a_xi", "lambda_max"):
+        assert np.isfinite(res[name]).all(), name
+    unstable = (res["time"] > 0.0) & (res["time"] <= 0.5)
+    assert (res["lambda_max"][unstable] > 0).all()
+    assert res["saturated"][unstable].all()
+
+
+@pytest.mark.parametrize("excitation_on", [True, False])
+@pytest.mark.parametrize("point", [UNSTABLE, STABLE], ids=["unstable", "stable"])
+def test_every_step_length_gives_finite_outputs(slave, point, excitation_on):
+    slave.start(excitation_on=excitation_on)
+    slave.set(**point)
+    t = 5e-3
+    for h in STEPS:
+        assert _step(slave, t, h), f"h = {h:g} s refused"
+        values = slave.get(*OUTPUTS)
+        bad = [n for n, v in zip(OUTPUTS, values, strict=True) if not math.isfinite(v)]
+        assert not bad, f"h = {h:g} s: non-finite {bad} under fmi2OK"
+        t += h
+    limit = slave.get("saturation_limit") or 1e-4  # 0: the clearance of the build (0.1 mm or less)
+    assert max(abs(v) for v in slave.get("xi", "kappa", "zeta")) <= limit * (1 + 1e-12)
+
+
+def test_a_step_that_cannot_be_taken_is_refused_and_the_state_kept(slave):
+    """t + h overflows to inf: fmi2Discard with an error log, state untouched, the next step works."""
+    slave.start()
+    assert _step(slave, 0.0, 1e-3)
+    before = slave.get(*OUTPUTS)
+    assert not _step(slave, 1e308, 1e308)
+    assert any(status == 3 and "step" in msg for status, msg in slave.log)
+    assert slave.get(*OUTPUTS) == before
+    assert _step(slave, 1e-3, 1e-3)
+
+
+# --- item: a step that does not move time ----------------------------------------------------------
+
+
+@pytest.mark.parametrize("h", [1e-30, 1e-20, 5e-324])
+def test_a_step_that_does_not_move_time_is_a_no_op(slave, h):
+    """At t = 5 ms, t + h == t: fmi2OK and the state unchanged (excitation on)."""
+    slave.start()
+    t = 0.0
+    for _ in range(5):
+        assert _step(slave, t, 1e-3)
+        t += 1e-3
+    assert t + h == t
+    before = slave.get(*OUTPUTS)
+    assert _step(slave, t, h)
+    assert slave.get(*OUTPUTS) == before
+    assert _step(slave, t, 1e-3)
