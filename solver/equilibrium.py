@@ -9,6 +9,7 @@ are limited to a fraction of C and backtracked when the force residual grows.
 
 from __future__ import annotations
 
+import logging
 import math
 
 import numpy as np
@@ -18,6 +19,8 @@ from .errors import EquilibriumConvergenceError
 from .params import Bearing, OperatingPoint
 from .results import Equilibrium
 from .reynolds import FilmProblem, FilmState
+
+logger = logging.getLogger(__name__)
 
 __all__ = ["ocvirk_guess", "solve_equilibrium"]
 
@@ -91,6 +94,8 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
     st = pr.solve(x, op.speed, p0=p0)
     total_film_its += st.iterations
     if not st.success and p0 is not None:
+        logger.debug("equilibrium at W=%g N, speed=%g rad/s: warm-started film solve failed, "
+                     "solving from the cold start", W, op.speed)
         st = pr.solve(x, op.speed)
         total_film_its += st.iterations
     r = _residual(st, W)
@@ -107,6 +112,8 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
         if not np.all(np.isfinite(dx)):
             # No stiffness yet (e.g. zero speed, journal clear of the bush): move along the
             # unbalanced force, towards where the bearing pushes back.
+            logger.debug("equilibrium at W=%g N, speed=%g rad/s, iteration %d: singular force "
+                         "Jacobian, stepping along the unbalanced force", W, op.speed, it)
             dx = r / np.linalg.norm(r) * MAX_STEP * C
         n = float(np.linalg.norm(dx))
         if n > MAX_STEP * C:

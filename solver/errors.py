@@ -10,6 +10,10 @@ Every error the solver raises derives from :class:`BearingError`::
 
 The product package ``wlbfmu`` re-exports this tree from :mod:`wlbfmu.errors` and adds its own
 branches below :class:`BearingError`.
+
+Every error pickles (:meth:`BearingError.__reduce__`): raised in a worker process of a
+``concurrent.futures`` executor, it reaches the caller as itself, with its attributes, rather
+than as a ``BrokenProcessPool``.
 """
 
 from __future__ import annotations
@@ -20,6 +24,21 @@ from typing import Any
 
 class BearingError(Exception):
     """Base of every error raised by ``solver`` and ``wlbfmu``."""
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # The default rebuilds an exception as ``type(self)(*self.args)``, but ``args`` holds the
+        # formatted message, not the constructor's arguments (InputError takes name, value,
+        # expected): unpickling would fail. Rebuild without calling __init__ instead, restoring
+        # the message and every attribute, so each subclass pickles without a reduce of its own.
+        return (_rebuild, (type(self), self.args, self.__dict__.copy()))
+
+
+def _rebuild(cls: type[BearingError], args: tuple[Any, ...], state: dict[str, Any]) -> BearingError:
+    """Unpickle a :class:`BearingError`: the message ``args`` and the attributes ``state``."""
+    err = cls.__new__(cls, *args)
+    err.args = args
+    err.__dict__.update(state)
+    return err
 
 
 class InputError(BearingError, ValueError):

@@ -17,6 +17,7 @@ fraction falls through the hydrodynamic threshold) are located by root bracketin
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -32,6 +33,8 @@ from .point import solve_point
 from .results import PointResult
 from .reynolds import FilmProblem
 from .stability import point_modes
+
+logger = logging.getLogger(__name__)
 
 __all__ = [
     "Case", "Crossing", "Line", "PointRecord", "SpeedScan", "SpeedScanTask", "run_lines", "scan_speed",
@@ -167,6 +170,8 @@ class _Chain:
             if self._last is None:
                 raise
             # A warm start can mislead across a regime change: retry from the cold start.
+            logger.info("W=%g N, speed=%g rad/s: warm start failed, retrying from the cold start",
+                        case.load, case.speed)
             result = solve_point(case.bearing, op, None, self._problem)
         self._last = result
         return result
@@ -195,6 +200,9 @@ def solve_line(line: Line) -> list[PointRecord]:
         try:
             result = chain.solve(case)
         except ConvergenceError as exc:
+            # Not an error of the sweep: the case stays in the results, flagged with the message.
+            logger.info("W=%g N, speed=%g rad/s: no convergence, kept as a failed case: %s",
+                        case.load, case.speed, exc)
             out.append(_record(case, _frictions(line, case), None, str(exc), time.perf_counter() - t0))
             chain = _Chain()  # do not warm-start from a failure
             continue
@@ -317,7 +325,9 @@ def _locate(fn: Callable[[float], float], lo: float, hi: float) -> Crossing:
     try:
         w, info = brentq(f, lo, hi, rtol=CROSSING_RTOL, full_output=True, disp=False)
         ok = bool(info.converged)
-    except ConvergenceError:
+    except ConvergenceError as exc:
+        logger.info("crossing in [%g, %g]: a solve inside the bracket failed (%s); midpoint kept, "
+                    "flagged", lo, hi, exc)
         w, ok = 0.5 * (lo + hi), False
     return Crossing(float(w), (lo, hi), count[0], ok)
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import itertools
+import logging
 import math
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor
@@ -30,7 +31,9 @@ from solver.params import Bearing
 from solver.sweep import Case, Line, SpeedScan, SpeedScanTask, run_lines, scan_speed
 
 from .config import key_unit, load_config
-from .errors import ConfigError
+from .errors import MissingDependencyError
+
+logger = logging.getLogger(__name__)
 
 __all__ = [
     "Axis", "MapSpec", "StabilityMap", "executor", "map_to_csv", "parse_axis", "parse_values",
@@ -416,9 +419,9 @@ def executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Executo
         try:
             from distributed import Client
         except ImportError:
-            raise ConfigError("--scheduler needs Dask: pip install 'wlbfmu[dask]'", name="scheduler",
-                              value=scheduler, expected="dask.distributed installed") from None
+            raise MissingDependencyError("distributed", "dask", "a Dask scheduler") from None
         with Client(scheduler) as client:
+            logger.info("running on the Dask scheduler at %s", scheduler)
             yield client.get_executor()
         return
     if int(workers) < 1:
@@ -429,6 +432,7 @@ def executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Executo
     from concurrent.futures import ProcessPoolExecutor
 
     with ProcessPoolExecutor(max_workers=int(workers)) as pool:
+        logger.info("running on %d local worker processes", int(workers))
         yield pool
 
 

@@ -400,15 +400,15 @@ def write_mf4(result: ReplayResult, path: str | Path) -> Path:
 
     Raises
     ------
-    MappingError
+    MissingDependencyError
         asammdf is not installed (``pip install 'wlbfmu[mf4]'``).
     """
     try:
         from asammdf import MDF, Signal
     except ImportError:
-        from ..errors import MappingError
+        from ..errors import MissingDependencyError
 
-        raise MappingError("--mf4 needs asammdf: pip install 'wlbfmu[mf4]'") from None
+        raise MissingDependencyError("asammdf", "mf4", "writing MF4 results") from None
     units = {"lambda_max": "1/s", "frequency": "Hz", "xi": "m", "kappa": "m", "zeta": "m", "v_xi": "m/s",
              "v_kappa": "m/s", "v_zeta": "m/s", "eccentricity": "-", "h_min": "m", "contact_load": "N",
              "friction_torque": "N.m"}

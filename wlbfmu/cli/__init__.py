@@ -3,7 +3,9 @@
 
 Each subcommand is a module with ``add_parser(subparsers, parents)`` and ``run(args) -> int``;
 heavy imports (the numerical core) happen inside ``run``. Exit status: 0 success, 2 usage or
-input error (one ``wlbfmu: error: ...`` line on stderr), 3 a solve that did not converge.
+input error (one ``wlbfmu: error: ...`` line on stderr), 3 a solve or run that failed. ``main``
+catches the base of the exception tree (:class:`wlbfmu.errors.BearingError`), so no error of
+the package ends in a traceback.
 """
 
 from __future__ import annotations
@@ -28,7 +30,11 @@ from . import sweep as sweep_cmd
 
 __all__ = ["main"]
 
+#: Exit status for a usage or input error: a bad value, configuration or signal mapping, or an
+#: optional package that is not installed.
 EXIT_INPUT = 2
+#: Exit status for a solve or a run that failed: no convergence, an operating table with failed
+#: nodes, an FMU that could not be built or refused a step.
 EXIT_CONVERGENCE = 3
 
 
@@ -52,6 +58,25 @@ def _fail(message: object, status: int) -> int:
     return status
 
 
+def exit_status(exc: BaseException) -> int:
+    """The exit status for an error of the :mod:`wlbfmu.errors` tree (2 input, 3 failed run).
+
+    Parameters
+    ----------
+    exc : BearingError
+
+    Returns
+    -------
+    int
+        :data:`EXIT_INPUT` or :data:`EXIT_CONVERGENCE`.
+    """
+    from wlbfmu.errors import InputError, MappingError, MissingDependencyError
+
+    if isinstance(exc, InputError | MappingError | MissingDependencyError):
+        return EXIT_INPUT
+    return EXIT_CONVERGENCE
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line.
 
@@ -63,22 +88,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        Exit status: 0 success, 2 usage or input error, 3 no convergence.
+        Exit status: 0 success, 2 usage or input error, 3 a solve or run that failed.
     """
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as exc:  # --help, --version (0) and usage errors (2), already printed
         return exc.code if isinstance(exc.code, int) else EXIT_INPUT
-    from wlbfmu.errors import CanBridgeError, ConvergenceError, FmuRunError, InputError, TableError
+    from wlbfmu.errors import BearingError
 
     try:
         return args.run(args)
-    except (InputError, CanBridgeError) as exc:
-        if isinstance(exc, FmuRunError):
-            return _fail(exc, EXIT_CONVERGENCE)
-        return _fail(exc, EXIT_INPUT)
-    except (ConvergenceError, TableError) as exc:
-        return _fail(exc, EXIT_CONVERGENCE)
+    except BearingError as exc:
+        return _fail(exc, exit_status(exc))
     except BrokenPipeError:
         # The reader went away (e.g. `wlbfmu config | head`): stop quietly, and point stdout at
         # devnull so the interpreter's final flush does not raise again.

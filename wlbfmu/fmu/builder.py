@@ -25,7 +25,7 @@ from xml.etree import ElementTree as ET
 
 from solver.errors import InputError
 
-from ..errors import BearingError
+from ..errors import FmuBuildError  # defined in the one exception tree; importable from here too
 from ..table import OperatingTable, save_table
 
 __all__ = ["BuildResult", "FmuBuildError", "build_fmu", "slave_template"]
@@ -74,10 +74,6 @@ OSP_GROUPS = (
 )
 OSP_NS = "https://open-simulation-platform.com/OspModelDescription/1.0.0"
 OSP_BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
-
-
-class FmuBuildError(BearingError, RuntimeError):
-    """pythonfmu could not build the FMU (its output is in the message)."""
 
 
 @dataclass(frozen=True)
