@@ -70,12 +70,10 @@ def _crossing_up(res: dict) -> float | None:
 
 
 def _plot_ramps(runs: dict[float, dict], path: Path) -> Path:
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axs = plt.subplots(3, 1, figsize=(8, 7.5), sharex=True)
+    fig = Figure(figsize=(8, 7.5))
+    axs = fig.subplots(3, 1, sharex=True)
     for load, res in runs.items():
         line, = axs[0].plot(res["time"], res["speed"], label=f"W = {load:g} N")
         axs[1].plot(res["time"], res["lambda_max"], color=line.get_color())
@@ -92,7 +90,6 @@ def _plot_ramps(runs: dict[float, dict], path: Path) -> Path:
     axs[0].set_title("start-up and shut-down (λ_max > 0: friction-noise risk)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 

@@ -100,14 +100,12 @@ def response_to_csv(pr: PointResponse, path: str | Path) -> Path:
 
 def plot_response(pr: PointResponse, path: str | Path) -> Path:
     """Velocity and acceleration of ξ, κ, ζ vs time (as the paper's Fig. 8)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import numpy as np
+    from matplotlib.figure import Figure
 
     r = pr.response
-    fig, axs = plt.subplots(3, 2, figsize=(10, 7), sharex=True)
+    fig = Figure(figsize=(10, 7))
+    axs = fig.subplots(3, 2, sharex=True)
     # The linear response of an unstable point grows as exp(λ_max t) (MODEL.md §9): show |v|, |a|
     # on a log axis, where the growth is a straight envelope of slope λ_max.
     grows = r.lambda_max > 0
@@ -128,5 +126,4 @@ def plot_response(pr: PointResponse, path: str | Path) -> Path:
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path

@@ -310,16 +310,13 @@ def map_to_csv(result: StabilityMap, path: str | Path) -> Path:
 def plot_map(result: StabilityMap, folder: str | Path) -> list[Path]:
     """λ_max contour per panel (one per value of the outermost axis when there are three),
     with the λ_max = 0 boundary drawn and failed points marked (as the paper's Fig. 9)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.colors import SymLogNorm
+    from matplotlib.figure import Figure
 
     folder = Path(folder)
     axes = result.spec.axes
     if len(axes) == 1:
-        return [_plot_line_map(result, folder, plt)]
+        return [_plot_line_map(result, folder)]
     panels = range(len(axes[0].values)) if len(axes) == 3 else [None]
     xa, ya = axes[-1], axes[-2]
     out = []
@@ -327,7 +324,8 @@ def plot_map(result: StabilityMap, folder: str | Path) -> list[Path]:
         sel = (p,) if p is not None else ()
         lam = result.lambda_max[sel]
         ok = result.converged[sel]
-        fig, ax = plt.subplots(figsize=(6, 4.5))
+        fig = Figure(figsize=(6, 4.5))
+        ax = fig.subplots()
         X, Y = np.meshgrid(xa.values, ya.values)
         if np.isfinite(lam).sum() >= 4 and len(xa.values) > 1 and len(ya.values) > 1:
             cs = ax.contourf(X, Y, lam, levels=_symlog_levels(lam), cmap="RdBu_r",
@@ -352,7 +350,6 @@ def plot_map(result: StabilityMap, folder: str | Path) -> list[Path]:
         path = folder / name.replace("/", "_")
         fig.tight_layout()
         fig.savefig(path, dpi=120)
-        plt.close(fig)
         out.append(path)
     return out
 
@@ -386,9 +383,12 @@ def _symlog_levels(lam: np.ndarray) -> np.ndarray:
     return np.concatenate([-pos[::-1], np.linspace(-LINTHRESH, LINTHRESH, 5)[1:-1], pos])
 
 
-def _plot_line_map(result: StabilityMap, folder: Path, plt) -> Path:
+def _plot_line_map(result: StabilityMap, folder: Path) -> Path:
+    from matplotlib.figure import Figure
+
     a = result.spec.axes[0]
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig = Figure(figsize=(6, 4))
+    ax = fig.subplots()
     ax.plot(a.values, result.lambda_max, "o-")
     ax.axhline(0.0, color="k", lw=1)
     ax.set_xlabel(a.label)
@@ -396,7 +396,6 @@ def _plot_line_map(result: StabilityMap, folder: Path, plt) -> Path:
     path = folder / "map.png"
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
@@ -508,12 +507,10 @@ def speed_sweep_to_csv(scans: list[SpeedScan], path: str | Path) -> Path:
 
 def plot_speed_sweep(scans: list[SpeedScan], path: str | Path) -> Path:
     """λ_max, contact load and k_c vs speed (as the paper's Fig. 16), crossings marked."""
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axs = plt.subplots(3, 1, figsize=(6.5, 8), sharex=True)
+    fig = Figure(figsize=(6.5, 8))
+    axs = fig.subplots(3, 1, sharex=True)
     for s in scans:
         rpm = np.array([p.speed / RPM for p in s.points])
         lam = np.array([p.lambda_max[0] for p in s.points])
@@ -544,6 +541,5 @@ def plot_speed_sweep(scans: list[SpeedScan], path: str | Path) -> Path:
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 

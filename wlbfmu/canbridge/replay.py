@@ -432,12 +432,10 @@ def write_summary(result: ReplayResult, path: str | Path, extra: dict | None = N
 
 def write_plot(result: ReplayResult, path: str | Path, title: str = "") -> Path:
     """Speed, load and λ_max over log time, unstable intervals shaded."""
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axs = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    fig = Figure(figsize=(9, 7))
+    axs = fig.subplots(3, 1, sharex=True)
     axs[0].plot(result.t, result.speed, lw=0.8)
     axs[0].set_ylabel("speed n [r/min]")
     axs[1].plot(result.t, result.load / 1e3, lw=0.8, color="C1")
@@ -459,5 +457,4 @@ def write_plot(result: ReplayResult, path: str | Path, title: str = "") -> Path:
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
