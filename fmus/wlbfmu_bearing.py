@@ -18,7 +18,7 @@ import math
 from pathlib import Path
 
 import numpy as np
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
@@ -98,6 +98,10 @@ class WlbfmuBearing(Fmi2Slave):
         self._warned_saturation = False
         self._checked = None
         self._real_getters = None
+        self._real_setters = None
+        self._mode = "instantiated"  # FMI 2.0 CS: instantiated, initialization, step
+        self._dirty = False  # an input or parameter changed since the outputs were computed
+        self._logged = set()  # (call, value reference) of wrong calls already logged
         table = Path(self.resources or ".") / TABLE_FILE
         if table.is_file():  # read-only: at build time the resources folder is pythonfmu's temp copy
             self._runtime = rt.BearingRuntime(rt.OperatingTable.from_npz(table))
@@ -154,15 +158,17 @@ class WlbfmuBearing(Fmi2Slave):
         return ""
 
     # -- outputs -------------------------------------------------------------------------------------
-    def _prepare(self) -> dict:
-        return self._runtime.prepare(float(self.W), float(self.n) * RPM, self.m_j, self.m_b, self.k_s,
-                                     self.delta, self.mu_c, self.update_tolerance)
+    def _prepare(self, hold: bool = True) -> dict:
+        return self._runtime.prepare(float(self.W), float(self.n) * RPM, float(self.m_j), float(self.m_b),
+                                     float(self.k_s), float(self.delta), float(self.mu_c),
+                                     self.update_tolerance, hold)
 
-    def _update_outputs(self, q: float) -> bool:
+    def _update_outputs(self, q: float, hold: bool = True) -> bool:
         """Set every output from the state and the operating point; False (nothing set) if any
-        value would be non-finite."""
+        value would be non-finite. ``hold=False``: at the current inputs without making them the
+        held operating point (a read must not change the next step)."""
         r = self._runtime
-        op = self._prepare()
+        op = self._prepare(hold)
         st = op["state"]
         v = st.values
         contact = max(v["contact_load"], 0.0)
@@ -182,11 +188,31 @@ class WlbfmuBearing(Fmi2Slave):
         self.out_of_range = st.clamped
         return True
 
+    def _refresh(self) -> None:
+        """Outputs at the current inputs, before a read (calculated outputs; direct feedthrough)."""
+        self._dirty = False
+        if self._runtime is not None and not self._check():
+            with np.errstate(all="ignore"):
+                self._update_outputs(self.q, hold=False)
+
+    # -- the FMI 2.0 state machine ------------------------------------------------------------------
+    def enter_initialization_mode(self):
+        self._mode = "initialization"
+        self._real_setters = None
+
     def exit_initialization_mode(self):
+        self._mode = "step"
+        self._real_setters = None
+        self._dirty = False
         if not self._check():
             self._update_outputs(0.0)
 
     def do_step(self, current_time, step_size):
+        if self._mode != "step":
+            self.log(f"t = {current_time:g} s: doStep in the {self._mode} state is refused: FMI 2.0 allows "
+                     "doStep only after exitInitializationMode", Fmi2Status.error)
+            return False
+        self._dirty = False
         problem = self._check()
         if not problem and not (math.isfinite(step_size) and step_size > 0):
             problem = f"step size {step_size!r} is invalid: expected > 0 s"
@@ -245,29 +271,117 @@ class WlbfmuBearing(Fmi2Slave):
         self.saturated = saturated
         return True
 
-    # -- fast getters: the importer reads every output each step ------------------------------------
+    # -- access: never raise (a Python exception is fmi2Fatal in pythonfmu 0.7) -------------------
+    def _wrong(self, call: str, vr, rule: str) -> None:
+        """Log a refused access once per (call, value reference) at fmi2Error."""
+        if (call, vr) not in self._logged:
+            self._logged.add((call, vr))
+            var = self.vars.get(vr) if isinstance(vr, int) else None
+            what = f"'{var.name}' (value reference {vr})" if var is not None else f"value reference {vr}"
+            self.log(f"{call} of {what} refused: {rule}", Fmi2Status.error)
+
+    def _get(self, call, kind, convert, default, vrs):
+        if self._dirty:
+            self._refresh()
+        out = []
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if var is None:
+                self._wrong(call, vr, "no such variable")
+                out.append(default)
+                continue
+            if not isinstance(var, kind):
+                self._wrong(call, vr, f"it is a {type(var).__name__}, not a {kind.__name__} (FMI 2.0 "
+                            "requires the getter of the variable's type); its value is returned converted")
+            try:
+                out.append(convert(var.getter()))
+            except (TypeError, ValueError):
+                out.append(default)
+        return out
+
     def get_real(self, vrs):
+        if self._dirty:
+            self._refresh()
         getters = self._real_getters
         if getters is None:
             getters = {vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real)}
             self._real_getters = getters
         try:
             return [float(getters[vr]()) for vr in vrs]
-        except KeyError:  # not a Real: let the base class report it
-            return super().get_real(vrs)
+        except KeyError:  # not a Real, or unknown: the checked path
+            return self._get("getReal", Real, float, 0.0, vrs)
+
+    def get_integer(self, vrs):
+        return self._get("getInteger", Integer, int, 0, vrs)
+
+    def get_boolean(self, vrs):
+        return self._get("getBoolean", Boolean, bool, False, vrs)
+
+    def get_string(self, vrs):
+        return self._get("getString", String, str, "", vrs)
+
+    def _settable(self, var) -> str:
+        """Why ``var`` cannot be set now ("" when it can)."""
+        if var.causality not in (Fmi2Causality.input, Fmi2Causality.parameter):
+            return f"it is an {var.causality.name}: only inputs and parameters can be set"
+        if var.variability == Fmi2Variability.fixed and self._mode == "step":
+            return "it is a fixed parameter: it can be set only before exitInitializationMode"
+        return ""
+
+    def _set(self, call, kind, vrs, values):
+        for vr, value in zip(vrs, values, strict=False):
+            var = self.vars.get(vr)
+            if var is None:
+                self._wrong(call, vr, "no such variable")
+            elif not isinstance(var, kind):
+                self._wrong(call, vr, f"it is a {type(var).__name__}, not a {kind.__name__}")
+            elif rule := self._settable(var):
+                self._wrong(call, vr, rule)
+            else:
+                var.setter(value)
+                self._dirty = True
+
+    def set_real(self, vrs, values):
+        setters = self._real_setters
+        if setters is None:  # the Reals that may be set in the current state
+            setters = {vr: v.setter for vr, v in self.vars.items()
+                       if isinstance(v, Real) and not self._settable(v)}
+            self._real_setters = setters
+        try:
+            for vr, value in zip(vrs, values, strict=False):
+                setters[vr](value)
+        except KeyError:
+            self._set("setReal", Real, vrs, values)
+        self._dirty = True
+
+    def set_integer(self, vrs, values):
+        self._set("setInteger", Integer, vrs, values)
+
+    def set_boolean(self, vrs, values):
+        self._set("setBoolean", Boolean, vrs, values)
+
+    def set_string(self, vrs, values):
+        self._set("setString", String, vrs, values)
 
     # -- FMU state: the registered variables plus the NumPy state vector -----------------------------
     def _get_fmu_state(self):
         state = super()._get_fmu_state()
         if self._runtime is not None:
             state["_z"] = [float(x) for x in self._runtime.z]
+            # the held operating point decides the next step when update_tolerance > 0
+            state["_held"] = self._runtime.held
         state["_warned_range"] = self._warned_range
         state["_warned_saturation"] = self._warned_saturation
+        state["_mode"] = self._mode
         return state
 
     def _set_fmu_state(self, state):
         state = dict(state)
         z = state.pop("_z", None)
+        held = state.pop("_held", None)
         super()._set_fmu_state(state)
+        self._real_setters = None
+        self._checked = None
         if z is not None and self._runtime is not None:
             self._runtime.z = np.array(z, dtype=float)
+            self._runtime.hold(held)

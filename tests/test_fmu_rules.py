@@ -120,3 +120,128 @@ def test_a_step_that_does_not_move_time_is_a_no_op(slave, h):
     assert _step(slave, t, h)
     assert slave.get(*OUTPUTS) == before
     assert _step(slave, t, 1e-3)
+
+
+# --- item: wrong-type and unknown value references ------------------------------------------------
+# pythonfmu 0.7 turns any Python exception into fmi2Fatal and has no other way for Python code to
+# return fmi2Error from get/set (its C layer returns fmi2OK unless an exception escapes). So a wrong
+# call is answered with fmi2OK, an fmi2Error log line naming the variable and the rule, and nothing
+# changed; the instance lives on (the alternative, Fatal, ends the simulation).
+
+
+def _errors(slave: Slave) -> list[str]:
+    return [msg for status, msg in slave.log if status == 3]
+
+
+def test_get_real_of_a_boolean_is_logged_and_the_instance_survives(slave):
+    slave.start()
+    assert _step(slave, 0.0, 1e-3)
+    value = slave.fmu.getReal([slave.vr["stable"]])[0]
+    assert value == float(slave.get("stable"))  # the Boolean's value, as cofmupy reads it
+    assert any("stable" in m and "Boolean" in m for m in _errors(slave))
+    assert _step(slave, 1e-3, 1e-3)
+
+
+def test_unknown_value_references_are_logged_not_fatal(slave):
+    slave.start()
+    assert slave.fmu.getReal([9999]) == [0.0]
+    slave.fmu.setReal([9999], [1.0])
+    slave.fmu.getInteger([9999])
+    slave.fmu.getBoolean([9999])
+    assert sum("9999" in m for m in _errors(slave)) >= 4
+    assert _step(slave, 0.0, 1e-3)
+    assert math.isfinite(slave.get("xi"))
+
+
+def test_set_real_of_a_boolean_is_refused(slave):
+    slave.start()
+    slave.fmu.setReal([slave.vr["stable"]], [0.0])
+    assert slave.get("stable") is True or slave.get("stable") == 1
+    assert any("stable" in m for m in _errors(slave))
+    assert _step(slave, 0.0, 1e-3)
+
+
+# --- item: the FMI 2.0 state machine ----------------------------------------------------------------
+
+
+def test_do_step_before_initialisation_is_refused(slave):
+    assert not _step(slave, 0.0, 1e-3)
+    slave.fmu.setupExperiment(startTime=0.0)
+    slave.fmu.enterInitializationMode()
+    assert not _step(slave, 0.0, 1e-3)
+    assert sum("doStep" in m and "exitInitializationMode" in m for m in _errors(slave)) == 2
+    slave.fmu.exitInitializationMode()
+    assert _step(slave, 0.0, 1e-3)
+
+
+@pytest.mark.parametrize(("name", "value"), [("k_s", 1e9), ("seed", 3), ("excitation_period", 1.0)])
+def test_fixed_parameters_cannot_change_after_initialisation(slave, name, value):
+    slave.start()
+    before = slave.get(name)
+    slave.set(**{name: value})
+    assert slave.get(name) == before
+    assert any(name in m and "fixed" in m for m in _errors(slave))
+
+
+def test_fixed_parameters_can_be_set_during_initialisation(slave):
+    slave.start(k_s=1e9, seed=3)
+    assert slave.get("k_s") == 1e9
+    assert slave.get("seed") == 3
+
+
+def test_outputs_cannot_be_set(slave):
+    slave.start()
+    assert _step(slave, 0.0, 1e-3)
+    before = slave.get("xi")
+    slave.set(xi=1.0)
+    assert slave.get("xi") == before
+    assert any("xi" in m and "output" in m for m in _errors(slave))
+
+
+# --- item: exact rollback with the operating point held ---------------------------------------------
+
+
+def test_rollback_is_exact_with_an_update_tolerance(slave):
+    """update_tolerance = 0.02 (the CAN bridge's): the held operating point is part of the state."""
+    slave.start(update_tolerance=0.02)
+    rng = np.random.default_rng(13)
+    loads = 4000.0 * (1 + 0.015 * rng.standard_normal(40))  # noise of the order of the tolerance
+    t = 0.0
+    for w in loads[:10]:
+        slave.set(W=w, n=100.0)
+        assert _step(slave, t, 1e-3)
+        t += 1e-3
+    state = slave.fmu.getFMUState()
+    blob = slave.fmu.serializeFMUstate(state)
+
+    def run(t):
+        out = []
+        for w in loads[10:]:
+            slave.set(W=w, n=100.0)
+            assert _step(slave, t, 1e-3)
+            t += 1e-3
+            out.append(slave.get("xi", "lambda_max", "a_zeta"))
+        return out
+
+    first = run(t)
+    slave.fmu.setFMUState(state)
+    assert run(t) == first
+    slave.fmu.setFMUState(slave.fmu.deSerializeFMUstate(blob))
+    assert run(t) == first
+    slave.fmu.freeFMUState(state)
+
+
+# --- item: outputs in initialisation mode ------------------------------------------------------------
+
+
+def test_outputs_follow_the_inputs_in_initialisation_mode(slave):
+    """λ_max read in initialisation mode is computed at the inputs just set (as after exit)."""
+    slave.fmu.setupExperiment(startTime=0.0)
+    slave.fmu.enterInitializationMode()
+    slave.set(W=4050.0, n=100.0, excitation_on=False)
+    during = slave.get("lambda_max")
+    slave.fmu.exitInitializationMode()
+    assert slave.get("lambda_max") == during
+    slave.set(W=2500.0, n=400.0)
+    assert _step(slave, 0.0, 1e-3)
+    assert slave.get("lambda_max") != during

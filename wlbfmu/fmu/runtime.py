@@ -340,13 +340,14 @@ class BearingRuntime:
 
     # -- operating state and modes ---------------------------------------------------------------
     def prepare(self, load: float, speed: float, mj: float, mb: float, ks: float, delta: float,
-                mu: float, tolerance: float = 0.0) -> dict:
+                mu: float, tolerance: float = 0.0, hold: bool = True) -> dict:
         """Interpolate, assemble and analyse at (W [N], ω [rad/s]); cached on its arguments.
 
         ``tolerance`` [-]: keep the cached operating point while W and ω each stay within this
         relative distance of the point it was computed at (the dynamics parameters must match
         exactly). Sensor noise then does not force a new interpolation, eigen-analysis and
-        discretisation at every step; 0 recomputes on any change.
+        discretisation at every step; 0 recomputes on any change. ``hold=False`` evaluates a
+        point without making it the held one (reading outputs must not change the next step).
         """
         key = (load, speed, mj, mb, ks, delta, mu)
         if key == self._key:
@@ -355,6 +356,7 @@ class BearingRuntime:
                 and abs(load - self._key[0]) <= tolerance * abs(self._key[0])
                 and abs(speed - self._key[1]) <= tolerance * abs(self._key[1])):
             return self._op
+        previous = getattr(self, "_op", None)
         st = self.table.evaluate(load, speed)
         v = st.values
         k = ((v["k_xx"], v["k_xk"]), (v["k_kx"], v["k_kk"]))
@@ -373,10 +375,27 @@ class BearingRuntime:
         self._op = {"state": st, "M": M, "C": C, "K": K, "f": f, "A": A, "b": bvec, "Minv": Minv,
                     "eigenvalues": tau, "lambda_max": lam, "frequency": freq,
                     "acc": A[3:].copy(), "acc_q": bvec[3:].copy()}
+        if not hold:
+            op, self._op = self._op, previous
+            return op
         self._key = key
         self._step_cache = {}
         self._cache_floats = 0
         return self._op
+
+    @property
+    def held(self) -> tuple | None:
+        """The arguments of the held operating point (None before the first), for the FMU state."""
+        return self._key
+
+    def hold(self, key) -> None:
+        """Make ``key`` (from :attr:`held`) the held operating point again: exact, it is recomputed."""
+        if key is None:
+            self._key = None
+            return
+        key = tuple(float(x) for x in key)
+        if key != self._key:
+            self.prepare(*key)
 
     def excitation_for(self, seed: int, duration: float) -> Excitation:
         """The q(t) record for (seed, duration), built once per change."""
