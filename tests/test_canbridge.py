@@ -36,6 +36,8 @@ BLF = RIG / "rig_log.blf"
 MAPS = ["W=BearingLoad.LoadCmd", "n=ShaftSpeed.Speed"]
 #: Steps can shift by one when a format stores timestamps more coarsely (TRC/CSV: µs).
 ONE_STEP = ReplaySettings().step + 1e-9
+#: Exit status of a run with intervals not watched (wlbfmu.cli._can).
+EXIT_NOT_WATCHED = 4
 
 
 def _make_log():
@@ -71,10 +73,12 @@ def test_replay_matches_the_fmu_run_directly(shipped, bearing_fmu):
         lam = np.array([fmu.step(k * h, h, w, n)[0][0] for k, (w, n) in enumerate(zip(r.load, r.speed,
                                                                                         strict=True))])
     np.testing.assert_array_equal(lam, r.outputs["lambda_max"])
-    assert _intervals(r.t, lam > 0, h) == r.unstable_intervals
+    # the verdict comes from watched steps only (the 20 r/min holds dip below the test table)
+    assert _intervals(r.t, (lam > 0) & r.watched, h) == r.unstable_intervals
     # the programme: unstable at the low-speed steps of each pressure, stable at the high ones
-    assert len(r.unstable_intervals) == 2
-    (a0, b0), (a1, b1) = r.unstable_intervals
+    raw = _intervals(r.t, lam > 0, h)
+    assert len(raw) == 2
+    (a0, b0), (a1, b1) = raw
     assert a0 == pytest.approx(0.0, abs=0.02)
     assert b0 < 68.0 < a1 < b1 < ml.DURATION_S
     assert (b1 - a1) > (b0 - a0)  # the higher load stays unstable to a higher speed (MODEL.md §11)
@@ -100,7 +104,7 @@ def test_replay_writes_mf4_results(bearing_fmu, tmp_path, capsys):
     asammdf = pytest.importorskip("asammdf", reason="MF4 needs the mf4 extra")
     args = ["replay", str(BLF), "--dbc", str(DBC), "--fmu", str(bearing_fmu), "--out", str(tmp_path), "--mf4",
             "--json", *(x for m in MAPS for x in ("--map", m))]
-    assert main(args) == 0
+    assert main(args) == EXIT_NOT_WATCHED  # the log's bus-off gap was not watched
     json.loads(capsys.readouterr().out)
     csv_rows = (tmp_path / "replay.csv").read_text().splitlines()
     mdf = asammdf.MDF(str(tmp_path / "replay.mf4"))
@@ -115,12 +119,13 @@ def test_replay_writes_mf4_results(bearing_fmu, tmp_path, capsys):
 def test_cli_replay_json_and_files(bearing_fmu, tmp_path, capsys):
     args = ["replay", str(BLF), "--dbc", str(DBC), "--fmu", str(bearing_fmu), "--out", str(tmp_path),
             "--json", *(x for m in MAPS for x in ("--map", m))]
-    assert main(args) == 0
+    assert main(args) == EXIT_NOT_WATCHED  # the log's bus-off gap was not watched
     d = json.loads(capsys.readouterr().out)
-    for key in ("unstable_intervals", "unknown_id", "malformed", "error_frame", "remote_frame", "frames"):
+    for key in ("unstable_intervals", "unknown_id", "malformed", "error_frame", "remote_frame", "frames",
+                "not_watched"):
         assert key in d
     assert d["malformed"] == 2
-    assert len(d["unstable_intervals"]) == 2
+    assert len(d["unstable_intervals"]) >= 2
     assert (tmp_path / "replay.png").stat().st_size > 1000
     written = json.loads((tmp_path / "summary.json").read_text())
     assert written["unstable_intervals"] == d["unstable_intervals"]

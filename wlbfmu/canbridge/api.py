@@ -7,7 +7,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..errors import InputError, MappingError
-from .decode import FrameDecoder
+from .decode import SKIP_REASONS, FrameDecoder
 from .mapping import DEFAULT_MAPS, parse_map, resolve_maps
 from .replay import LogSource, Replayer, ReplayResult, ReplaySettings, replay_frames, result_message
 from .runner import FmuRunner
@@ -27,18 +27,18 @@ def load_dbc(path: str | Path):
 
     path = Path(path)
     if not path.is_file():
-        raise InputError("--dbc", str(path), "an existing DBC file")
+        raise InputError("dbc", str(path), "an existing DBC file")
     try:
         return cantools.database.load_file(str(path), database_format="dbc")
     except Exception as exc:  # noqa: BLE001 - cantools raises several parse error types
-        raise InputError("--dbc", str(path), f"a valid DBC ({exc})") from None
+        raise InputError("dbc", str(path), f"a valid DBC ({exc})") from None
 
 
 def parse_bus(text: str) -> tuple[str, str]:
     """``INTERFACE:CHANNEL`` (e.g. ``virtual:results``, ``socketcan:vcan0``)."""
     interface, sep, channel = text.partition(":")
     if not sep or not interface or not channel:
-        raise InputError("--publish", text, "INTERFACE:CHANNEL, e.g. virtual:results or socketcan:vcan0")
+        raise InputError("publish", text, "INTERFACE:CHANNEL, e.g. virtual:results or socketcan:vcan0")
     return interface, channel
 
 
@@ -98,9 +98,22 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
     try:
         rep = Replayer(decoder, runner, settings, publish.send if publish is not None else None, result)
         replay_frames(source, rep, progress, pace)
-        return rep.finish(getattr(source, "error", None))
+        _check_decoded(rep, log, decoder)
+        return rep.finish(getattr(source, "truncated", None), getattr(source, "read_error", None))
     finally:
         runner.close()
+
+
+def _check_decoded(rep: Replayer, log, decoder: FrameDecoder) -> None:
+    """A log without one decodable frame of a mapped message is not a log of this DBC's rig."""
+    c = rep.counts
+    if c["decoded"]:
+        return
+    skipped = ", ".join(f"{r} {c[r]}" for r in SKIP_REASONS if c[r]) or "none"
+    wanted = ", ".join(sorted({m.map.message for m in decoder.maps}))
+    name = str(log) if isinstance(log, str | Path) else "frames"
+    raise InputError("log", name, f"frames of the mapped messages ({wanted}); its {c['read']} frames gave "
+                     f"no value ({skipped})")
 
 
 def monitor_bus(bus, dbc, fmu: str | Path, maps: Sequence[str] | None = None, params: dict | None = None,

@@ -67,11 +67,11 @@ def parse_map(text: str) -> SignalMap:
     """
     m = _MAP.match(text)
     if m is None:
-        raise MappingError(f"--map {text!r} is not INPUT=Message.Signal[*scale][+offset] "
+        raise MappingError(f"mapping {text!r} is not INPUT=Message.Signal[*scale][+offset] "
                            "(e.g. W=BearingLoad.LoadingPressure or n=Shaft.SpeedRad*9.5493)")
     name, message, signal, factors, off = m.groups()
     if name not in INPUT_UNITS:
-        raise MappingError(f"--map {text!r}: input {name!r} is not an FMU input; expected one of "
+        raise MappingError(f"mapping {text!r}: input {name!r} is not an FMU input; expected one of "
                            f"{', '.join(INPUT_UNITS)}")
     scale = None
     if factors.strip():

@@ -5,19 +5,22 @@ FMU starts once every mapped input has a value and is stepped at a fixed communi
 with each input held at its latest value (zero-order hold); a frame's value acts from the next
 step boundary. A frame whose timestamp jumps back is skipped (``time_reversal``); a silence
 longer than ``gap`` is recorded (the FMU steps through it on the held values).
+
+**Watched or not.** A step is *watched* when the FMU took it, every input had a value younger
+than ``input_timeout`` and the inputs were inside the FMU's table. Every other step belongs to a
+*not-watched* interval with its reason (:data:`NOT_WATCHED_REASONS`), and so does the start of
+the log before every input has a value (when longer than ``input_timeout``). Unstable intervals
+are found on watched steps only: a held or clamped output is no verdict.
 """
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import json
 import math
-import struct
 import time
-import zlib
 from collections import Counter, deque
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,11 +29,19 @@ import numpy as np
 
 from .decode import SKIP_REASONS, FrameDecoder
 from .runner import FLAGS, OUTPUTS, FmuRunner
+from .source import LogSource
 
-__all__ = ["LogSource", "ReplayResult", "ReplaySettings", "Replayer", "result_message", "write_csv",
-           "write_mf4", "write_plot", "write_summary"]
+__all__ = ["NOT_WATCHED_REASONS", "LogSource", "ReplayResult", "ReplaySettings", "Replayer", "result_message",
+           "write_csv", "write_mf4", "write_plot", "write_summary"]
 
 RESULT_MESSAGE = "BearingStatus"
+
+#: Why an interval of the log was not watched.
+NOT_WATCHED_REASONS = (
+    "missing_input",  # an input had no value, or none younger than input_timeout
+    "fmu_refused",  # the FMU refused the step (its log message is the detail)
+    "out_of_table",  # the inputs were outside the FMU's table (it clamped them)
+)
 
 
 @dataclass(frozen=True)
@@ -51,6 +62,10 @@ class ReplaySettings:
         Interval of the published result frames [s] of log time.
     rms_window : float
         Window of the vibration RMS (journal velocity) [s].
+    input_timeout : float
+        An input whose latest value is older than this is missing [s]: the steps after it are
+        not watched (``missing_input``). 0.5 s is 25 periods of the rig's slowest mapped message
+        (BearingLoad, 50 Hz).
     filter : float
         Time constant of a first-order low-pass on each mapped input [s] (0: none). The FMU is a
         quasi-static table model; sensor noise passed through unfiltered only makes it
@@ -64,6 +79,7 @@ class ReplaySettings:
     publish_every: float = 0.1
     rms_window: float = 1.0
     filter: float = 0.1
+    input_timeout: float = 0.5
 
     def __post_init__(self) -> None:
         from solver.errors import check_finite
@@ -74,40 +90,7 @@ class ReplaySettings:
         check_finite("publish_every", self.publish_every, 0.0, 1e6, lo_open=True, unit="s")
         check_finite("rms_window", self.rms_window, 0.0, 1e6, lo_open=True, unit="s")
         check_finite("filter", self.filter, 0.0, 1e3, unit="s")
-
-
-class LogSource:
-    """Frames of a log file through ``can.LogReader``, surviving a truncated or corrupt tail.
-
-    After iteration, ``error`` says why reading stopped early (None when the file ended cleanly).
-    """
-
-    def __init__(self, path: str | Path) -> None:
-        self.path = Path(path)
-        self.error: str | None = None
-
-    def __iter__(self) -> Iterator[Any]:
-        import can
-
-        if not self.path.is_file():
-            raise FileNotFoundError(f"log {self.path} not found")
-        try:
-            reader = can.LogReader(str(self.path))
-        except Exception as exc:  # noqa: BLE001 - each reader raises its own (BLFParseError, ValueError…)
-            raise OSError(f"cannot read {self.path} as a CAN log: {type(exc).__name__}: {exc}") from None
-        try:
-            yield from reader
-        except (struct.error, zlib.error, EOFError, ValueError, OSError, IndexError, KeyError) as exc:
-            # a truncated or corrupt tail: keep every frame read before it, and say so
-            self.error = f"{type(exc).__name__}: {exc}"
-        finally:
-            with contextlib.suppress(Exception):
-                reader.stop()
-        declared = getattr(reader, "file_size", None)  # BLF headers state the file's size
-        actual = self.path.stat().st_size
-        if self.error is None and isinstance(declared, int) and 0 < actual < declared:
-            # BLFReader stops quietly at a cut container: the header says how long the file was
-            self.error = f"truncated: the file has {actual} bytes, its header says {declared}"
+        check_finite("input_timeout", self.input_timeout, 0.0, 1e6, lo_open=True, unit="s")
 
 
 @dataclass
@@ -133,9 +116,18 @@ class ReplayResult:
     t0 : float
         Absolute timestamp of the first frame [s].
     truncated : str or None
-        Why the log ended early.
+        The BLF header says the file was longer (see :mod:`wlbfmu.canbridge.source`).
     published : int
         Result frames sent.
+    not_watched : list of dict
+        ``{"start", "end", "reason", "detail"}`` (log time, s; reason in
+        :data:`NOT_WATCHED_REASONS`), in time order.
+    watched : ndarray of bool
+        Per step: watched (see the module docstring).
+    read_error : str or None
+        What stopped the reading of the log before its end (the rest of it is unknown).
+    last_t : float
+        Log time of the last frame accepted [s].
     """
 
     t: np.ndarray
@@ -151,6 +143,15 @@ class ReplayResult:
     published: int = 0
     messages: list = field(default_factory=list)
     seconds: float = 0.0
+    not_watched: list = field(default_factory=list)
+    watched: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
+    read_error: str | None = None
+    last_t: float = 0.0
+
+    @property
+    def watched_fully(self) -> bool:
+        """Every part of the log was watched and the whole file was read."""
+        return not self.not_watched and self.truncated is None and self.read_error is None
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (log time in s)."""
@@ -169,10 +170,16 @@ class ReplayResult:
             "lambda_max_range": [float(lam.min()), float(lam.max())] if lam.size else None,
             "log_seconds": float(self.t[-1]) if self.t.size else 0.0,
             "truncated": self.truncated,
+            "read_error": self.read_error,
+            "not_watched": [{**iv, "start": round(iv["start"], 6), "end": round(iv["end"], 6)}
+                            for iv in self.not_watched],
+            "not_watched_seconds": round(sum(iv["end"] - iv["start"] for iv in self.not_watched), 6),
+            "watched_fully": self.watched_fully,
             "published": self.published,
             "fmu_messages": self.messages[-20:],
             "wall_seconds": self.seconds,
-            "units": {"unstable_intervals": "s", "alarms.t": "s", "lambda_max": "1/s", "gaps": "s"},
+            "units": {"unstable_intervals": "s", "alarms.t": "s", "lambda_max": "1/s", "gaps": "s",
+                      "not_watched": "s"},
         }
 
 
@@ -183,8 +190,8 @@ def result_message(db):
     try:
         return db.get_message_by_name(RESULT_MESSAGE)
     except KeyError:
-        raise MappingError(f"--publish needs message {RESULT_MESSAGE!r} (LambdaMax, Stable, Frequency, "
-                           "VibrationRms) in the DBC") from None
+        raise MappingError(f"publishing results needs message {RESULT_MESSAGE!r} (LambdaMax, Stable, "
+                           "Frequency, VibrationRms) in the DBC") from None
 
 
 class Replayer:
@@ -210,7 +217,8 @@ class Replayer:
         self.result = result
         self.inputs = [m.map.input for m in decoder.maps]
         self.held: dict[str, float] = {}
-        self._seen: dict[str, float] = {}
+        self._seen: dict[str, float] = {}  # log time of each input's latest value
+        self._first: dict[str, float] = {}  # ... and of its first
         self.counts: Counter = Counter()
         self.t0: float | None = None
         self.last_t = -math.inf
@@ -231,6 +239,8 @@ class Replayer:
         self.published = 0
         self._messages: list[str] = []
         self._wall = time.perf_counter()
+        self._watched: list[bool] = []
+        self._nw: list[dict] = []  # not-watched intervals, merged as they grow
 
     # -- frames ---------------------------------------------------------------------------------
     def feed(self, msg) -> None:
@@ -261,6 +271,7 @@ class Replayer:
                 a = 1.0 - math.exp(-(t - self._seen.get(name, t)) / tau)
                 self.held[name] = y + a * (v - y)
             self._seen[name] = t
+            self._first.setdefault(name, t)
         if self.sim_start is None and all(i in self.held for i in self.inputs):
             self.sim_start = t
 
@@ -285,9 +296,23 @@ class Replayer:
             msg = self.runner.last_message()
             if not self._messages or self._messages[-1] != msg:
                 self._messages.append(f"t = {t_end:.3f} s: {msg}")
+            self._not_watched(t_end - h, t_end, "fmu_refused", msg)
             if self._last_out is None:
                 return
             out = self._last_out
+            watched = False
+        else:
+            stale = [i for i in self.inputs if t_end - self._seen[i] > self.s.input_timeout]
+            if stale:
+                self._not_watched(t_end - h, t_end, "missing_input",
+                                  f"no value of {', '.join(stale)} for more than {self.s.input_timeout:g} s")
+                watched = False
+            elif out[1][1]:  # out_of_range: the FMU clamped the inputs to its table
+                self._not_watched(t_end - h, t_end, "out_of_table",
+                                  f"W = {load:.6g} N, n = {speed:.6g} rpm outside the FMU's table")
+                watched = False
+            else:
+                watched = True
         self._last_out = out
         reals, flags = out
         self._t.append(t_end)
@@ -295,6 +320,14 @@ class Replayer:
         self._speed.append(speed)
         self._reals.append(reals)
         self._flags.append(flags)
+        self._watched.append(watched)
+        v2 = reals[5] ** 2 + reals[6] ** 2  # journal velocity² (ξ, κ)
+        self._vel.append(v2)
+        self._vel_sum += v2
+        if len(self._vel) > max(1, round(self.s.rms_window / h)):
+            self._vel_sum -= self._vel.popleft()
+        if not watched:  # no alarm change and no result frame from a held or clamped output
+            return
         lam = reals[0]
         if not self._alarm and lam > self.s.hysteresis:
             self._alarm = True
@@ -302,14 +335,16 @@ class Replayer:
         elif self._alarm and lam < -self.s.hysteresis:
             self._alarm = False
             self.alarms.append({"t": round(t_end, 6), "event": "off", "lambda_max": lam})
-        v2 = reals[5] ** 2 + reals[6] ** 2  # journal velocity² (ξ, κ)
-        self._vel.append(v2)
-        self._vel_sum += v2
-        if len(self._vel) > max(1, round(self.s.rms_window / h)):
-            self._vel_sum -= self._vel.popleft()
         if self.publish is not None and t_end >= self._next_publish:
             self._publish(t_end, reals, flags)
             self._next_publish = t_end + self.s.publish_every
+
+    def _not_watched(self, start: float, end: float, reason: str, detail: str) -> None:
+        last = self._nw[-1] if self._nw else None
+        if last is not None and last["reason"] == reason and abs(last["end"] - start) < 1e-9:
+            last["end"] = end
+        else:
+            self._nw.append({"start": start, "end": end, "reason": reason, "detail": detail})
 
     def vibration_rms(self) -> float:
         """RMS journal velocity over the last window [m/s]."""
@@ -326,7 +361,7 @@ class Replayer:
                                  timestamp=(self.t0 or 0.0) + t_end))
         self.published += 1
 
-    def finish(self, truncated: str | None = None) -> ReplayResult:
+    def finish(self, truncated: str | None = None, read_error: str | None = None) -> ReplayResult:
         """Results so far (call once the source is exhausted or the bus is closed)."""
         if self.last_t > -math.inf:
             self.advance_to(self.last_t)
@@ -335,10 +370,21 @@ class Replayer:
         outputs = {name: reals[:, i] for i, name in enumerate(OUTPUTS)}
         outputs.update({name: flags[:, i] for i, name in enumerate(FLAGS)})
         t = np.array(self._t)
+        watched = np.array(self._watched, bool)
+        last_t = max(self.last_t, 0.0)
+        nw = [dict(iv) for iv in self._nw]
+        missing = [i for i in self.inputs if i not in self.held]
+        if missing:  # the FMU never started
+            nw = [{"start": 0.0, "end": last_t, "reason": "missing_input",
+                   "detail": f"no value of {', '.join(missing)} in the whole log"}]
+        elif self.sim_start > self.s.input_timeout:
+            late = ", ".join(i for i in self.inputs if self._first[i] > self.s.input_timeout)
+            nw.insert(0, {"start": 0.0, "end": self.sim_start, "reason": "missing_input",
+                          "detail": f"no value of {late} yet"})
         return ReplayResult(t, np.array(self._load), np.array(self._speed), outputs, self.counts,
-                            _intervals(t, outputs["lambda_max"] > 0, self.s.step), self.alarms, self.gaps,
-                            self.t0 or 0.0, truncated, self.published, list(self._messages),
-                            time.perf_counter() - self._wall)
+                            _intervals(t, (outputs["lambda_max"] > 0) & watched, self.s.step), self.alarms,
+                            self.gaps, self.t0 or 0.0, truncated, self.published, list(self._messages),
+                            time.perf_counter() - self._wall, nw, watched, read_error, last_t)
 
 
 def _clip(signal, value: float) -> float:
@@ -431,7 +477,7 @@ def write_summary(result: ReplayResult, path: str | Path, extra: dict | None = N
 
 
 def write_plot(result: ReplayResult, path: str | Path, title: str = "") -> Path:
-    """Speed, load and λ_max over log time, unstable intervals shaded."""
+    """Speed, load and λ_max over log time; unstable intervals shaded, not-watched ones hatched."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(9, 7))
@@ -452,7 +498,14 @@ def write_plot(result: ReplayResult, path: str | Path, title: str = "") -> Path:
             ax.axvspan(a, b, color="red", alpha=0.12, lw=0)
         for a, b in result.gaps:
             ax.axvspan(a, b, color="grey", alpha=0.3, lw=0)
-    legend = "red: λ_max > 0 (friction-noise risk); grey: bus silent"
+        for iv in result.not_watched:
+            ax.axvspan(iv["start"], iv["end"], facecolor="none", edgecolor="darkorange", hatch="///", lw=0)
+    if result.not_watched:
+        axs[0].set_xlim(0.0, max(result.last_t, max(iv["end"] for iv in result.not_watched), 1e-3))
+        reasons = sorted({iv["reason"] for iv in result.not_watched})
+        axs[2].text(0.01, 0.97, "NOT WATCHED (hatched): " + ", ".join(reasons), transform=axs[2].transAxes,
+                    va="top", fontsize=8, color="darkorange")
+    legend = "red: λ_max > 0 (friction-noise risk); grey: bus silent; orange hatch: not watched"
     axs[0].set_title((title + "\n" if title else "") + legend, fontsize=9)
     fig.tight_layout()
     path = Path(path)

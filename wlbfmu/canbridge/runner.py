@@ -72,16 +72,16 @@ class FmuRunner:
 
         path = Path(path)
         if not path.is_file():
-            raise InputError("--fmu", str(path), "an existing FMU file (build one with `wlbfmu build`)")
+            raise InputError("fmu", str(path), "an existing FMU file (build one with `wlbfmu build`)")
         try:
             self.md = read_model_description(str(path))
         except Exception as exc:  # noqa: BLE001 - fmpy raises zip, XML and validation errors alike
-            raise InputError("--fmu", str(path), f"a readable FMU ({exc})") from None
+            raise InputError("fmu", str(path), f"a readable FMU ({exc})") from None
         self.variables = {v.name: v for v in self.md.modelVariables}
         missing = [n for n in ("W", "n", *OUTPUTS, *FLAGS) if n not in self.variables]
         if missing:
             lacks = ", ".join(missing)
-            raise InputError("--fmu", str(path), f"a wlbfmu bearing FMU (this one lacks {lacks})")
+            raise InputError("fmu", str(path), f"a wlbfmu bearing FMU (this one lacks {lacks})")
         self._dir = tempfile.mkdtemp(prefix="wlbfmu_fmu_")
         self.unzip = extract(str(path), self._dir)
         self.meta = self._table_meta()
@@ -127,7 +127,7 @@ class FmuRunner:
         v = self.variables.get(name)
         if v is None or v.causality != "parameter":
             params = sorted(n for n, x in self.variables.items() if x.causality == "parameter")
-            raise MappingError(f"--param {name}: the FMU has no parameter {name!r}; "
+            raise MappingError(f"parameter {name}: the FMU has no parameter {name!r}; "
                                f"it has {', '.join(params)}")
         if v.type == "Real":
             self.fmu.setReal([v.valueReference], [float(value)])
@@ -138,7 +138,7 @@ class FmuRunner:
                 value = value.strip().lower() in ("1", "true", "yes", "on")
             self.fmu.setBoolean([v.valueReference], [bool(value)])
         else:
-            raise MappingError(f"--param {name}: type {v.type} is not supported")
+            raise MappingError(f"parameter {name}: type {v.type} is not supported")
 
     def last_message(self) -> str:
         return self.log[-1][1] if self.log else "(no log message)"

@@ -3,7 +3,8 @@
 
 Each subcommand is a module with ``add_parser(subparsers, parents)`` and ``run(args) -> int``;
 heavy imports (the numerical core) happen inside ``run``. Exit status: 0 success, 2 usage or
-input error (one ``wlbfmu: error: ...`` line on stderr), 3 a solve or run that failed. ``main``
+input error (one ``wlbfmu: error: ...`` line on stderr), 3 a solve or run that failed, 4
+(``replay``, ``monitor``) the run finished but part of the log was not watched. ``main``
 catches the base of the exception tree (:class:`wlbfmu.errors.BearingError`), so no error of
 the package ends in a traceback.
 """

@@ -1,4 +1,11 @@
-"""Options and output shared by ``wlbfmu replay`` and ``wlbfmu monitor``."""
+"""Options and output shared by ``wlbfmu replay`` and ``wlbfmu monitor``.
+
+Exit status of a replay or monitor run (:data:`EXIT_STATUS_TEXT`, also in ``--help``): 0 every
+part of the log was watched (the verdict, stable or not, is in the report); 2 input error (an
+unreadable, empty or foreign log, a bad DBC, mapping or bus); 3 the FMU failed; 4 the run
+finished but part of the log was not watched (the intervals and their reasons are in the
+report), or the log could not be read to its end.
+"""
 
 from __future__ import annotations
 
@@ -10,6 +17,18 @@ from typing import Any
 from ._common import print_json
 
 DEFAULT_FMU = "fmus/build/WlbfmuBearing.fmu"
+#: A run that finished with intervals not watched (or a log not read to its end).
+EXIT_NOT_WATCHED = 4
+EXIT_STATUS_TEXT = ("exit status: 0 the whole log was watched (stable or not: see the report); 2 input "
+                    "error (unreadable, empty or foreign log, DBC, --map, bus); 3 the FMU failed; 4 part "
+                    "of the log was not watched (FMU refused, input missing, outside the FMU's table) "
+                    "or the log could not be read to its end")
+#: Library parameter names -> the options that set them (library errors name the parameter).
+FLAGS = {"log": "LOG", "dbc": "--dbc", "fmu": "--fmu", "maps": "--map", "params": "--param",
+         "publish": "--publish", "bus": "--interface/--channel", "settings.step": "--step",
+         "settings.filter": "--filter", "settings.hysteresis": "--hysteresis",
+         "settings.input_timeout": "--input-timeout", "step": "--step", "filter": "--filter",
+         "hysteresis": "--hysteresis", "input_timeout": "--input-timeout", "pace": "--speed-factor"}
 
 
 def bridge_options() -> argparse.ArgumentParser:
@@ -30,6 +49,8 @@ def bridge_options() -> argparse.ArgumentParser:
                    help="time constant of a low-pass on each mapped input [s] (default 0.1; 0: off)")
     g.add_argument("--hysteresis", type=float, default=0.5, metavar="1/S",
                    help="alarm on above +h, off below -h of lambda_max [1/s] (default 0.5)")
+    g.add_argument("--input-timeout", type=float, default=0.5, metavar="S",
+                   help="an input older than this is missing and the time is not watched [s] (default 0.5)")
     g.add_argument("--publish", metavar="INTERFACE:CHANNEL",
                    help="send BearingStatus result frames on this bus, e.g. virtual:results")
     g.add_argument("--out", metavar="DIR", help="folder for replay.csv, replay.png and summary.json")
@@ -53,7 +74,18 @@ def params(items: list[str]) -> dict[str, str]:
 def settings(args: argparse.Namespace):
     from wlbfmu.canbridge.replay import ReplaySettings
 
-    return ReplaySettings(step=args.step, hysteresis=args.hysteresis, filter=args.filter)
+    return ReplaySettings(step=args.step, hysteresis=args.hysteresis, filter=args.filter,
+                          input_timeout=args.input_timeout)
+
+
+def flagged(exc):
+    """The same error naming the command-line option instead of the library parameter."""
+    from wlbfmu.errors import InputError
+
+    flag = FLAGS.get(getattr(exc, "name", None))
+    if type(exc) is InputError and flag is not None:
+        return InputError(flag, exc.value, exc.expected)
+    return exc
 
 
 def report(result, args: argparse.Namespace, source: str) -> int:
@@ -67,14 +99,14 @@ def report(result, args: argparse.Namespace, source: str) -> int:
         extra["csv"] = str(write_csv(result, out / "replay.csv"))
         if args.mf4:
             extra["mf4"] = str(write_mf4(result, out / "replay.mf4"))
-        if result.t.size:
-            extra["png"] = str(write_plot(result, out / "replay.png", title=source))
+        extra["png"] = str(write_plot(result, out / "replay.png", title=source))
         extra["summary"] = str(out / "summary.json")
         write_summary(result, out / "summary.json", extra)
     s = {**result.summary(), **extra}
+    status = 0 if result.watched_fully else EXIT_NOT_WATCHED
     if args.json:
         print_json(_json_safe(s))
-        return 0
+        return status
     f = s["frames"]
     print(f"{source}: {f['read']} frames, {f['decoded']} decoded, {s['steps']} FMU steps of "
           f"{args.step:g} s over {s['log_seconds']:.1f} s of log time ({s['wall_seconds']:.1f} s wall)")
@@ -83,6 +115,8 @@ def report(result, args: argparse.Namespace, source: str) -> int:
         print("  skipped: " + ", ".join(f"{k} {v}" for k, v in skipped.items()))
     if s["truncated"]:
         print(f"  the log ended early: {s['truncated']} (every frame before it was used)")
+    if s["read_error"]:
+        print(f"  the log could not be read past frame {f['read']}: {s['read_error']} (the rest is unknown)")
     if s["lambda_max_range"]:
         lo, hi = s["lambda_max_range"]
         print(f"  lambda_max {lo:.4g} to {hi:.4g} 1/s")
@@ -101,10 +135,26 @@ def report(result, args: argparse.Namespace, source: str) -> int:
         print(f"  bus silent: {len(s['gaps'])} gap(s), longest {max(b - a for a, b in s['gaps']):.2f} s")
     if result.published:
         print(f"  published {result.published} BearingStatus frames")
+    nw = s["not_watched"]
+    if nw:
+        print(f"  NOT WATCHED: {len(nw)} interval(s), {s['not_watched_seconds']:.2f} s in all:")
+        for iv in nw[:20]:
+            print(f"    {iv['start']:9.2f} s to {iv['end']:9.2f} s  {iv['reason']}: {iv['detail']}")
+        if len(nw) > 20:
+            print(f"    ... and {len(nw) - 20} more (see summary.json)")
     for key in ("csv", "mf4", "png", "summary"):
         if key in extra:
             print(f"  wrote {extra[key]}")
-    return 0
+    print("  verdict: " + _verdict(s, status))
+    return status
+
+
+def _verdict(s: dict, status: int) -> str:
+    iv = s["unstable_intervals"]
+    risk = f"friction-noise risk in {len(iv)} interval(s)" if iv else "stable wherever watched"
+    if status == 0:
+        return risk + " (the whole log was watched)"
+    return f"{risk}, but NOT the whole log was watched (exit {status})"
 
 
 def _json_safe(obj):

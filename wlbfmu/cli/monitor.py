@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._can import bridge_options, params, report, settings
+from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, params, report, settings
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -15,6 +15,7 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
         description="Listen on a python-can interface, decode with a DBC, step the FMU on the "
                     "frames' timestamps and report friction-noise risk; Ctrl-C ends it cleanly and "
                     "writes the results.",
+        epilog=EXIT_STATUS_TEXT,
     )
     p.add_argument("--interface", required=True, help="python-can interface, e.g. socketcan, virtual")
     p.add_argument("--channel", required=True, help="channel, e.g. can0, vcan0")
@@ -35,6 +36,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = monitor_bus(bus, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
                              publish=out_bus, duration=args.duration)
+    except InputError as exc:
+        raise flagged(exc) from None
     finally:
         bus.shutdown()
         if out_bus is not None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._can import bridge_options, params, report, settings
+from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, params, report, settings
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -15,6 +15,7 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
         description="Read a CAN log (.blf .asc .trc .csv .log; .mf4 with the mf4 extra), decode it "
                     "with a DBC, map signals to the FMU inputs, step the FMU on the log's time base "
                     "and report where lambda_max > 0 (friction-noise risk).",
+        epilog=EXIT_STATUS_TEXT,
     )
     p.add_argument("log", metavar="LOG", help="CAN log file")
     p.add_argument("--realtime", action="store_true", help="follow the log's clock")
@@ -31,16 +32,15 @@ def run(args: argparse.Namespace) -> int:
 
     if args.realtime and not args.speed_factor > 0:
         raise InputError("--speed-factor", args.speed_factor, "a number > 0")
-    bus = open_bus(*parse_bus(args.publish)) if args.publish else None
     try:
-        result = replay_log(args.log, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
-                            publish=bus, pace=args.speed_factor if args.realtime else None,
-                            progress=progress_ticker("replay"))
-    except FileNotFoundError as exc:
-        raise InputError("LOG", args.log, f"an existing log file ({exc})") from None
-    except OSError as exc:
-        raise InputError("LOG", args.log, f"a readable CAN log ({exc})") from None
-    finally:
-        if bus is not None:
-            bus.shutdown()
+        bus = open_bus(*parse_bus(args.publish)) if args.publish else None
+        try:
+            result = replay_log(args.log, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
+                                publish=bus, pace=args.speed_factor if args.realtime else None,
+                                progress=progress_ticker("replay"))
+        finally:
+            if bus is not None:
+                bus.shutdown()
+    except InputError as exc:
+        raise flagged(exc) from None
     return report(result, args, args.log)
