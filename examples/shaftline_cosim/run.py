@@ -298,6 +298,11 @@ def main(argv: list[str] | None = None) -> int:
     if osp is not None:
         runs["libcosim (OSP)"] = osp
         write_csv(osp, out / "osp.csv")
+    else:
+        from wlbfmu.errors import MissingDependencyError
+
+        print(f"{MissingDependencyError('libcosimpy', 'osp', 'the libcosim (OSP) run')}; skipped it",
+              file=sys.stderr)
     runs["fmpy SSP"] = _in_own_process("ssp", ssp, args.time, args.step)
     write_csv(runs["fmpy SSP"], out / "ssp.csv")
     cross = {label: crossing(s) for label, s in runs.items()}
