@@ -23,51 +23,17 @@ from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 rt = importlib.import_module(__name__ + "_runtime")
+iface = importlib.import_module(__name__ + "_interface")
 
 TABLE_FILE = "wlbfmu_table.npz"
 RPM = math.pi / 30.0
-OUT = {"causality": Fmi2Causality.output, "initial": Fmi2Initial.exact}
-#: Boolean and Integer outputs change only at communication points.
-DISCRETE = {**OUT, "variability": Fmi2Variability.discrete}
-#: Inputs (the first two) and parameters checked before each step: (name, lowest, highest) value.
-CHECKED = (("W", 0.0, 1e8), ("n", 0.0, 1e6), ("mu_c", 0.0, 2.0), ("m_j", 1e-9, 1e9), ("m_b", 1e-9, 1e9),
-           ("k_s", 1e-9, 1e15), ("delta", 0.0, 10.0), ("excitation_scale", 0.0, 1e6),
-           ("excitation_period", 1e-3, 1e4), ("saturation_limit", 0.0, 1.0), ("update_tolerance", 0.0, 0.1))
-#: (name, description, start) of the Real parameters; the starts are replaced from the table.
-PARAMETERS = (
-    ("mu_c", "boundary friction coefficient mu_c [-] (enters only K of Eq. 31)", 0.2, "tunable"),
-    ("m_j", "journal mass [kg]", 50.0, "fixed"),
-    ("m_b", "bush mass [kg]", 100.0, "fixed"),
-    ("k_s", "bush support stiffness [N/m]", 5.18e9, "fixed"),
-    ("delta", "bush support damping ratio [-] (c_s = 2 delta sqrt(k_s m_b))", 0.01, "fixed"),
-    ("excitation_scale", "factor on the asperity excitation q(t) [-]", 1.0, "tunable"),
-    ("excitation_period", "length of the periodic q(t) record [s]", 2.0, "fixed"),
-    ("saturation_limit", "bound on |xi|, |kappa|, |zeta| of the linear model [m] (0: radial clearance)",
-     0.0, "fixed"),
-    ("update_tolerance", "relative change of W or n that triggers a new operating point [-] "
-     "(0: any change; noise below it is held)", 0.0, "tunable"),
-)
-REAL_OUTPUTS = (
-    ("xi", "journal displacement along the load (down) about the equilibrium [m]"),
-    ("kappa", "journal horizontal displacement about the equilibrium [m]"),
-    ("zeta", "bush vertical displacement (up) about the equilibrium [m]"),
-    ("v_xi", "journal velocity along the load [m/s]"),
-    ("v_kappa", "journal horizontal velocity [m/s]"),
-    ("v_zeta", "bush vertical velocity [m/s]"),
-    ("a_xi", "journal acceleration along the load [m/s2]"),
-    ("a_kappa", "journal horizontal acceleration [m/s2]"),
-    ("a_zeta", "bush vertical acceleration [m/s2]"),
-    ("q", "asperity excitation q(t) [m]"),
-    ("lambda_max", "largest real part of the eigenvalues [1/s]; > 0: friction-induced vibration risk"),
-    ("frequency", "frequency of the least-stable mode [Hz]"),
-    ("eccentricity", "eccentricity ratio epsilon [-]"),
-    ("attitude", "attitude angle phi [rad]"),
-    ("h_min", "minimum film thickness [m]"),
-    ("contact_load", "asperity contact load [N]"),
-    ("k_c", "asperity contact stiffness [N/m]"),
-    ("friction_force", "friction force on the journal: film shear + mu_c x contact load [N]"),
-    ("friction_torque", "friction torque on the shaft, friction force x radius [N.m]"),
-)
+_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
+_ZERO = {"Real": 0.0, "Integer": 0, "Boolean": False}
+#: Real inputs and parameters checked before each step: (name, lowest, highest) value; inputs first.
+CHECKED = iface.checked()
+#: The Real outputs, in value-reference order: 9 of the motion, q, then the algebraic ones.
+REAL_OUTPUTS = iface.outputs("Real")
+assert REAL_OUTPUTS[10:] == rt.ALGEBRAIC, "the interface and the runtime disagree on the outputs"
 
 
 class WlbfmuBearing(Fmi2Slave):
@@ -81,18 +47,9 @@ class WlbfmuBearing(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.W = 2500.0
-        self.n = 400.0
-        self.seed = 0
-        self.excitation_on = True
-        for name, _, start, _ in PARAMETERS:
-            setattr(self, name, start)
-        for name, _ in REAL_OUTPUTS:
-            setattr(self, name, 0.0)
+        for v in iface.VARIABLES:
+            setattr(self, v.name, v.start if v.start is not None else _ZERO[v.type])
         self.stable = True
-        self.regime = 0
-        self.out_of_range = False
-        self.saturated = False
         self._runtime = None
         self._warned_range = False
         self._warned_saturation = False
@@ -106,33 +63,16 @@ class WlbfmuBearing(Fmi2Slave):
         if table.is_file():  # read-only: at build time the resources folder is pythonfmu's temp copy
             self._runtime = rt.BearingRuntime(rt.OperatingTable.from_npz(table))
             d = self._runtime.table.meta["dynamics"]
-            self.mu_c, self.m_j, self.m_b, self.k_s, self.delta = (
-                d["mu_c"], d["m_j"], d["m_b"], d["k_s"], d["delta"])
+            for name in iface.DYNAMICS:
+                setattr(self, name, d[name])
             self._update_outputs(0.0)
-
-        inp = {"causality": Fmi2Causality.input, "variability": Fmi2Variability.continuous}
-        self.register_variable(Real("W", description="radial load on the bearing [N]", **inp))
-        self.register_variable(Real("n", description="shaft speed [rpm]", **inp))
-        for name, desc, _, var in PARAMETERS:
-            self.register_variable(Real(name, causality=Fmi2Causality.parameter,
-                                        variability=getattr(Fmi2Variability, var), description=desc))
-        self.register_variable(Integer("seed", causality=Fmi2Causality.parameter,
-                                       variability=Fmi2Variability.fixed,
-                                       description="seed of the excitation phases (same seed, same q(t))"))
-        self.register_variable(Boolean("excitation_on", causality=Fmi2Causality.parameter,
-                                       variability=Fmi2Variability.tunable,
-                                       description="drive the vibration with the asperity excitation q(t)"))
-        for name, desc in REAL_OUTPUTS:
-            self.register_variable(Real(name, description=desc, **OUT))
-        self.register_variable(Boolean("stable", description="lambda_max <= 0", **DISCRETE))
-        self.register_variable(Integer("regime", description="0 hydrodynamic, 1 mixed, 2 boundary",
-                                       **DISCRETE))
-        self.register_variable(Boolean("out_of_range", description=(
-            "W or n outside the table: evaluated at the nearest edge (warning logged once per excursion)"),
-            **DISCRETE))
-        self.register_variable(Boolean("saturated", description=(
-            "the linear motion reached saturation_limit and was scaled back (not physical; warning logged)"),
-            **DISCRETE))
+        for v in iface.VARIABLES:
+            kind = {"causality": getattr(Fmi2Causality, v.causality),
+                    "variability": getattr(Fmi2Variability, v.variability)}
+            if v.causality == "output":
+                # exact for pythonfmu's start attribute; the builder declares them calculated
+                kind["initial"] = Fmi2Initial.exact
+            self.register_variable(_TYPES[v.type](v.name, description=v.description, **kind))
 
     # -- checks --------------------------------------------------------------------------------------
     def _check(self) -> str:
@@ -158,7 +98,7 @@ class WlbfmuBearing(Fmi2Slave):
         return ""
 
     # -- outputs -------------------------------------------------------------------------------------
-    def _prepare(self, hold: bool = True) -> dict:
+    def _prepare(self, hold: bool = True):
         return self._runtime.prepare(float(self.W), float(self.n) * RPM, float(self.m_j), float(self.m_b),
                                      float(self.k_s), float(self.delta), float(self.mu_c),
                                      self.update_tolerance, hold)
@@ -169,23 +109,14 @@ class WlbfmuBearing(Fmi2Slave):
         held operating point (a read must not change the next step)."""
         r = self._runtime
         op = self._prepare(hold)
-        st = op["state"]
-        v = st.values
-        contact = max(v["contact_load"], 0.0)
-        friction = v["viscous_friction"] + self.mu_c * contact
-        values = (*r.outputs(q), q, op["lambda_max"], op["frequency"], v["eccentricity"], v["attitude"],
-                  v["h_min"], contact, max(v["k_c"], 0.0), friction,
-                  friction * r.table.meta["geometry"]["radius"])
-        if not all(math.isfinite(x) for x in values):
+        motion = r.outputs(q, op)
+        if not (op.finite and math.isfinite(q) and all(math.isfinite(x) for x in motion)):
             return False
-        (self.xi, self.kappa, self.zeta, self.v_xi, self.v_kappa, self.v_zeta, self.a_xi, self.a_kappa,
-         self.a_zeta, self.q, self.lambda_max, self.frequency, self.eccentricity, self.attitude, self.h_min,
-         self.contact_load, self.k_c, self.friction_force, self.friction_torque) = values
-        self.stable = self.lambda_max <= 0.0
-        reg = r.table.meta["regime"]
-        frac = v["contact_fraction"]
-        self.regime = 0 if frac < reg["hydrodynamic"] else (2 if frac > reg["boundary"] else 1)
-        self.out_of_range = st.clamped
+        for name, x in zip(REAL_OUTPUTS, (*motion, q, *op.algebraic), strict=True):
+            setattr(self, name, x)
+        self.stable = op.lambda_max <= 0.0
+        self.regime = op.regime
+        self.out_of_range = op.state.clamped
         return True
 
     def _refresh(self) -> None:
@@ -239,7 +170,7 @@ class WlbfmuBearing(Fmi2Slave):
         """The step proper: True, or why the state cannot be advanced (nothing has been set)."""
         r = self._runtime
         op = self._prepare()
-        clamped = op["state"].clamped
+        clamped = op.state.clamped
         if clamped and not self._warned_range:
             lo, hi = r.table.load_range
             slo, shi = (s / RPM for s in r.table.speed_range)
@@ -259,10 +190,10 @@ class WlbfmuBearing(Fmi2Slave):
             saturated = ratio > 1.0
             if saturated and not self._warned_saturation:
                 self.log(f"t = {current_time:g} s: the linear vibration reached {limit:g} m (lambda_max = "
-                         f"{op['lambda_max']:.4g} 1/s); motion scaled back, output 'saturated' set",
+                         f"{op.lambda_max:.4g} 1/s); motion scaled back, output 'saturated' set",
                          Fmi2Status.warning)
                 self._warned_saturation = True
-            elif self._warned_saturation and ratio < 0.5 and op["lambda_max"] <= 0.0:
+            elif self._warned_saturation and ratio < 0.5 and op.lambda_max <= 0.0:
                 # the excursion is over (stable again and the motion has decayed): warn again next time;
                 # while unstable, an oscillation passes through zero without ending the excursion
                 self._warned_saturation = False

@@ -77,4 +77,4 @@ def bearing_fmu_reference(fmu_build):
     rt = BearingRuntime(OperatingTable.from_npz(fmu_build.fmu.parent / "table.npz"))
     d = rt.table.meta["dynamics"]
     op = rt.prepare(2500.0, 400.0 * math.pi / 30, d["m_j"], d["m_b"], d["k_s"], d["delta"], d["mu_c"])
-    return {"lambda_max": op["lambda_max"], "eccentricity": op["state"].values["eccentricity"]}
+    return {"lambda_max": op.lambda_max, "eccentricity": op.state.values["eccentricity"]}

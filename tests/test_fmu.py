@@ -107,7 +107,7 @@ def test_validate_fmu_finds_no_problems(bearing_fmu):
     assert validate_fmu(str(bearing_fmu)) == []
 
 
-def test_model_description_has_units_and_exact_outputs(bearing_fmu):
+def test_model_description_has_units_and_calculated_outputs(bearing_fmu):
     with zipfile.ZipFile(bearing_fmu) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
     units = {u.get("name") for u in root.iter("Unit")}
@@ -119,7 +119,7 @@ def test_model_description_has_units_and_exact_outputs(bearing_fmu):
     assert variables["n"].find("Real").get("unit") == "rpm"
     assert variables["lambda_max"].find("Real").get("unit") == "1/s"
     outputs = [sv for sv in variables.values() if sv.get("causality") == "output"]
-    assert all(sv.get("initial") == "exact" for sv in outputs)
+    assert all(sv.get("initial") == "calculated" for sv in outputs)  # computed at the current inputs
     assert root.find("DefaultExperiment") is not None
 
 

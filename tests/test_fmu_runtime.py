@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -88,7 +89,7 @@ def test_batched_propagator_equals_stepping_piece_by_piece():
     M, C, K = system_matrices(K_T3, B_T3, KC_T3, 0.0, Dynamics(), 0.3)
     A, b = state_space(M, C, K, forcing_direction(KC_T3, 0.0, 0.3))
     r = rt.BearingRuntime.__new__(rt.BearingRuntime)
-    r._op, r._step_cache, r._cache_floats = {"A": A, "b": b}, {}, 0
+    r._op, r._step_cache, r._cache_floats = SimpleNamespace(A=A, b=b), {}, 0
     rng = np.random.default_rng(5)
     z0, u = rng.normal(size=6) * 1e-6, rng.normal(size=8) * 1e-7
     P, G = r._propagator(7e-4, 7)

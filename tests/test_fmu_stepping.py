@@ -12,6 +12,7 @@ import json
 import math
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -36,7 +37,7 @@ def _runtime(duration: float) -> rt.BearingRuntime:
     M, C, K = system_matrices(K_T3, B_T3, KC_T3, 0.0, Dynamics(), 0.3)
     A, b = state_space(M, C, K, forcing_direction(KC_T3, 0.0, 0.3))
     r = rt.BearingRuntime.__new__(rt.BearingRuntime)
-    r._op, r._step_cache, r._cache_floats = {"A": A, "b": b, "lambda_max": -1.0}, {}, 0
+    r._op, r._step_cache, r._cache_floats = SimpleNamespace(A=A, b=b, lambda_max=-1.0), {}, 0
     r._key = None
     r.excitation = rt.Excitation(seed=4, duration=duration)
     r.z = np.zeros(6)
@@ -50,7 +51,7 @@ def test_whole_periods_in_closed_form_equal_stepping_sample_by_sample():
     r.z = np.array([1e-6, -2e-6, 5e-7, 1e-3, 0.0, -1e-3])
     z0 = r.z.copy()
     q_end = r._on_grid(13, m, 1.0)
-    Phi, G0, G1 = rt.discretise(r._op["A"], r._op["b"], 1.0 / r.excitation.rate)
+    Phi, G0, G1 = rt.discretise(r._op.A, r._op.b, 1.0 / r.excitation.rate)
     u = r.excitation.samples(13, m + 1)
     z = z0.copy()
     for k in range(m):

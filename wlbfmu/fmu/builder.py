@@ -27,6 +27,7 @@ from solver.errors import InputError
 
 from ..errors import FmuBuildError  # defined in the one exception tree; importable from here too
 from ..table import OperatingTable, save_table
+from .interface import VARIABLES
 
 __all__ = ["BuildResult", "FmuBuildError", "build_fmu", "slave_template"]
 
@@ -52,26 +53,21 @@ UNITS = {
 }
 #: Display units: unit → [(display name, factor)], value_display = factor · value.
 DISPLAY = {"rad": [("deg", 180.0 / math.pi)], "m": [("um", 1e6)]}
-#: Variable → unit (variables not listed are dimensionless).
-VARIABLE_UNITS = {
-    "W": "N", "n": "rpm", "m_j": "kg", "m_b": "kg", "k_s": "N/m", "excitation_period": "s",
-    "saturation_limit": "m", "xi": "m", "kappa": "m", "zeta": "m", "v_xi": "m/s", "v_kappa": "m/s",
-    "v_zeta": "m/s", "a_xi": "m/s2", "a_kappa": "m/s2", "a_zeta": "m/s2", "q": "m", "lambda_max": "1/s",
-    "frequency": "Hz", "attitude": "rad", "h_min": "m", "contact_load": "N", "k_c": "N/m",
-    "friction_force": "N", "friction_torque": "N.m",
-}
-DISPLAY_OF = {"attitude": "deg", "h_min": "um"}
-#: OSP-IS variable groups: (group type, group name, variables).
-OSP_GROUPS = (
-    ("Force", "bearing_load", ("W",)),
-    ("AngularVelocity", "shaft_speed", ("n",)),
-    ("Torque", "friction_torque", ("friction_torque",)),
-    ("Force", "friction_force", ("friction_force",)),
-    ("LinearDisplacement", "journal_displacement", ("xi", "kappa")),
-    ("LinearVelocity", "journal_velocity", ("v_xi", "v_kappa")),
-    ("LinearAcceleration", "journal_acceleration", ("a_xi", "a_kappa")),
-    ("Generic", "stability", ("lambda_max", "frequency", "stable")),
-)
+#: Variable → unit, display unit, OSP-IS groups: from the one variable table.
+VARIABLE_UNITS = {v.name: v.unit for v in VARIABLES if v.unit}
+DISPLAY_OF = {v.name: v.display for v in VARIABLES if v.display}
+
+
+def _osp_groups() -> tuple[tuple[str, str, tuple[str, ...]], ...]:
+    """(group type, group name, variables) in the table's order of first appearance."""
+    groups: dict[tuple[str, str], list[str]] = {}
+    for v in VARIABLES:
+        if v.osp:
+            groups.setdefault(v.osp, []).append(v.name)
+    return tuple((kind, name, tuple(names)) for (kind, name), names in groups.items())
+
+
+OSP_GROUPS = _osp_groups()
 OSP_NS = "https://open-simulation-platform.com/OspModelDescription/1.0.0"
 OSP_BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
@@ -132,9 +128,11 @@ def build_fmu(table: OperatingTable, out: str | Path = "fmus/build", name: str =
         script.write_text(slave_template().replace(f"class {TEMPLATE_CLASS}(", f"class {name}("))
         runtime = stage / f"{module}_runtime.py"
         shutil.copy2(Path(__file__).with_name("runtime.py"), runtime)
+        interface = stage / f"{module}_interface.py"
+        shutil.copy2(Path(__file__).with_name("interface.py"), interface)
         npz = save_table(table, stage / "wlbfmu_table.npz")
         cmd = [sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(stage / "fmu"),
-               "--handle-state", "--serialize-state", str(runtime), str(npz)]
+               "--handle-state", "--serialize-state", str(runtime), str(interface), str(npz)]
         proc = subprocess.run(cmd, capture_output=True, text=True, cwd=stage, check=False)
         built = stage / "fmu" / f"{name}.fmu"
         if proc.returncode != 0 or not built.is_file():
@@ -163,19 +161,46 @@ def _unit_definitions() -> ET.Element:
 
 
 def _add_units(src: Path, dest: Path) -> None:
-    """Copy the FMU, adding UnitDefinitions and per-variable units to modelDescription.xml."""
+    """Copy the FMU, completing modelDescription.xml from the variable table.
+
+    pythonfmu 0.7 writes neither units nor ranges, and writes every output ``initial="exact"``
+    with a start value and without dependencies. Added here: ``UnitDefinitions``, ``unit`` /
+    ``displayUnit``, ``min`` / ``max`` of the inputs and parameters, outputs ``initial="calculated"``
+    without a start (the slave computes them from the current inputs, also in initialisation mode),
+    and ``<ModelStructure>`` with each output's direct-feedthrough inputs and ``InitialUnknowns``.
+    """
+    table = {v.name: v for v in VARIABLES}
     with zipfile.ZipFile(src) as zin:
         root = ET.fromstring(zin.read("modelDescription.xml"))
         cs = root.find("CoSimulation")
         index = list(root).index(cs) + 1 if cs is not None else 0
         root.insert(index, _unit_definitions())
-        for sv in root.iter("ScalarVariable"):
-            unit = VARIABLE_UNITS.get(sv.get("name"))
-            real = sv.find("Real")
-            if unit and real is not None:
-                real.set("unit", unit)
-                if sv.get("name") in DISPLAY_OF:
-                    real.set("displayUnit", DISPLAY_OF[sv.get("name")])
+        svs = list(root.iter("ScalarVariable"))
+        position = {sv.get("name"): i + 1 for i, sv in enumerate(svs)}  # FMI indices are 1-based
+        for sv in svs:
+            v = table[sv.get("name")]
+            kind = sv.find(v.type)
+            if v.unit:
+                kind.set("unit", v.unit)
+            if v.display:
+                kind.set("displayUnit", v.display)
+            if v.low is not None:
+                kind.set("min", repr(v.low) if v.type == "Real" else str(int(v.low)))
+                kind.set("max", repr(v.high) if v.type == "Real" else str(int(v.high)))
+            if v.causality == "output":
+                sv.set("initial", "calculated")
+                kind.attrib.pop("start", None)
+        structure = root.find("ModelStructure")
+        for child in list(structure):
+            structure.remove(child)
+        outs = ET.SubElement(structure, "Outputs")
+        init = ET.SubElement(structure, "InitialUnknowns")
+        for sv in svs:
+            v = table[sv.get("name")]
+            if v.causality == "output":
+                deps = " ".join(str(position[d]) for d in v.depends)
+                ET.SubElement(outs, "Unknown", index=str(position[v.name]), dependencies=deps)
+                ET.SubElement(init, "Unknown", index=str(position[v.name]))
         ET.indent(root)
         xml = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
         with zipfile.ZipFile(dest, "w", zipfile.ZIP_DEFLATED) as zout:

@@ -27,8 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
-    "FIELDS", "BearingRuntime", "Excitation", "OperatingTable", "discretise", "eigen", "expm",
-    "pchip_evaluate", "pchip_slopes", "system_matrices",
+    "ALGEBRAIC", "FIELDS", "BearingRuntime", "Excitation", "OperatingTable", "Point", "discretise", "eigen",
+    "expm", "pchip_evaluate", "pchip_slopes", "system_matrices",
 ]
 
 #: Table fields, in the order of the table's last axis.
@@ -321,6 +321,60 @@ def _band(lo, hi, g, a, c):
 # --- the stepping model ------------------------------------------------------------------------
 
 
+#: Real outputs that depend only on the operating point, in the order of ``Point.algebraic``.
+ALGEBRAIC = ("lambda_max", "frequency", "eccentricity", "attitude", "h_min", "contact_load", "k_c",
+             "friction_force", "friction_torque")
+
+
+@dataclass(frozen=True, eq=False)
+class Point:
+    """One analysed operating point (SI): the model of Eq. 31 and what the FMU outputs from it.
+
+    Attributes
+    ----------
+    state : OperatingState
+        Interpolated steady state.
+    M, C, K : ndarray (3, 3)
+        Mass, damping, stiffness of (ξ, κ, ζ).
+    f : ndarray (3,)
+        Force per metre of q.
+    A, b : ndarray (6, 6), (6,)
+        State space ż = A z + b q.
+    Minv : ndarray (3,)
+    eigenvalues : ndarray (6,) complex
+    lambda_max : float
+        [1/s].
+    frequency : float
+        Least-stable mode [Hz].
+    acc, acc_q : ndarray (3, 6), (3,)
+        Accelerations a = acc z + acc_q q.
+    algebraic : tuple of float
+        The outputs named in :data:`ALGEBRAIC` (friction force [N] = viscous friction + μ_c ×
+        contact load; torque [N·m] = force × radius).
+    regime : int
+        0 hydrodynamic, 1 mixed, 2 boundary (contact fraction against the build's thresholds).
+    finite : bool
+        Every algebraic output is finite.
+    """
+
+    state: OperatingState
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    f: np.ndarray
+    A: np.ndarray
+    b: np.ndarray
+    Minv: np.ndarray
+    eigenvalues: np.ndarray
+    lambda_max: float
+    frequency: float
+    acc: np.ndarray
+    acc_q: np.ndarray
+    algebraic: tuple
+    regime: int
+    finite: bool
+
+
 class BearingRuntime:
     """The bearing at run time: inputs (W, n), dynamics parameters, state, outputs.
 
@@ -340,7 +394,7 @@ class BearingRuntime:
 
     # -- operating state and modes ---------------------------------------------------------------
     def prepare(self, load: float, speed: float, mj: float, mb: float, ks: float, delta: float,
-                mu: float, tolerance: float = 0.0, hold: bool = True) -> dict:
+                mu: float, tolerance: float = 0.0, hold: bool = True) -> Point:
         """Interpolate, assemble and analyse at (W [N], ω [rad/s]); cached on its arguments.
 
         ``tolerance`` [-]: keep the cached operating point while W and ω each stay within this
@@ -357,6 +411,16 @@ class BearingRuntime:
                 and abs(speed - self._key[1]) <= tolerance * abs(self._key[1])):
             return self._op
         previous = getattr(self, "_op", None)
+        self._op = self._point(load, speed, mj, mb, ks, delta, mu)
+        if not hold:
+            op, self._op = self._op, previous
+            return op
+        self._key = key
+        self._step_cache = {}
+        self._cache_floats = 0
+        return self._op
+
+    def _point(self, load, speed, mj, mb, ks, delta, mu) -> Point:
         st = self.table.evaluate(load, speed)
         v = st.values
         k = ((v["k_xx"], v["k_xk"]), (v["k_kx"], v["k_kk"]))
@@ -371,17 +435,17 @@ class BearingRuntime:
         A[3:, 3:] = -Minv[:, None] * C
         f = forcing(kc, phi, mu)
         bvec = np.concatenate([np.zeros(3), Minv * f])
+        # friction: film shear plus boundary friction μ_c on the asperity contact load
+        meta = self.table.meta
+        contact = max(v["contact_load"], 0.0)
+        friction = v["viscous_friction"] + mu * contact
+        frac, reg = v["contact_fraction"], meta["regime"]
+        regime = 0 if frac < reg["hydrodynamic"] else (2 if frac > reg["boundary"] else 1)
+        algebraic = (lam, freq, v["eccentricity"], v["attitude"], v["h_min"], contact, kc, friction,
+                     friction * meta["geometry"]["radius"])
         # accelerations: a = M⁻¹ (f q − K x − C v) = A[3:] z + b[3:] q
-        self._op = {"state": st, "M": M, "C": C, "K": K, "f": f, "A": A, "b": bvec, "Minv": Minv,
-                    "eigenvalues": tau, "lambda_max": lam, "frequency": freq,
-                    "acc": A[3:].copy(), "acc_q": bvec[3:].copy()}
-        if not hold:
-            op, self._op = self._op, previous
-            return op
-        self._key = key
-        self._step_cache = {}
-        self._cache_floats = 0
-        return self._op
+        return Point(st, M, C, K, f, A, bvec, Minv, tau, lam, freq, A[3:].copy(), bvec[3:].copy(),
+                     algebraic, regime, all(math.isfinite(x) for x in algebraic))
 
     @property
     def held(self) -> tuple | None:
@@ -421,7 +485,7 @@ class BearingRuntime:
 
     def _segment(self, h: float):
         """(Φ, Γ0, Γ1) of one sub-step of length h [s] (cached per operating point)."""
-        return self._cache(("seg", h), lambda: discretise(self._op["A"], self._op["b"], h))
+        return self._cache(("seg", h), lambda: discretise(self._op.A, self._op.b, h))
 
     def _propagator(self, H: float, m: int):
         """(Φᵐ, G) for m equal sub-steps of H/m: z_m = Φᵐ z_0 + G [u_0 … u_m].
@@ -532,7 +596,7 @@ class BearingRuntime:
         """
         if t + H == t:  # the step does not move time
             return self._q_now(t, q_scale), self.peak(bound)
-        lam = self._op["lambda_max"]
+        lam = self._op.lambda_max
         chunks = max(1, math.ceil(min(lam * H / CHUNK_GROWTH, 1e15))) if lam > 0.0 else 1
         if chunks == 1:
             q = self._advance_exact(t, H, q_scale)
@@ -558,10 +622,11 @@ class BearingRuntime:
         """Largest displacement as a fraction of ``bound`` [-]."""
         return float(np.abs(self.z[:3]).max()) / bound
 
-    def outputs(self, q: float) -> list[float]:
-        """x, v, a of (ξ, κ, ζ) [m, m/s, m/s²] from the state and the current q, as 9 floats."""
-        op = self._op
-        return [*self.z.tolist(), *(op["acc"] @ self.z + op["acc_q"] * q).tolist()]
+    def outputs(self, q: float, op: Point | None = None) -> list[float]:
+        """x, v, a of (ξ, κ, ζ) [m, m/s, m/s²] from the state and the current q, as 9 floats
+        (accelerations at ``op``, by default the held point)."""
+        op = op or self._op
+        return [*self.z.tolist(), *(op.acc @ self.z + op.acc_q * q).tolist()]
 
     def saturate(self, bound: float) -> float:
         """Scale the state so that no displacement exceeds ``bound`` [m].
