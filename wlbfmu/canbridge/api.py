@@ -9,7 +9,15 @@ from pathlib import Path
 from ..errors import InputError, MappingError
 from .decode import SKIP_REASONS, FrameDecoder
 from .mapping import DEFAULT_MAPS, parse_map, resolve_maps
-from .replay import LogSource, Replayer, ReplayResult, ReplaySettings, replay_frames, result_message
+from .replay import (
+    BLOCK_RUN,
+    LogSource,
+    Replayer,
+    ReplayResult,
+    ReplaySettings,
+    replay_frames,
+    result_message,
+)
 from .runner import FmuRunner
 
 __all__ = ["DEFAULT_PARAMS", "load_dbc", "monitor_bus", "open_bus", "parse_bus", "prepare", "replay_log"]
@@ -95,9 +103,19 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
     """
     runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None)
     source = LogSource(log) if isinstance(log, str | Path) else log
+    send = publish.send if publish is not None else None
     try:
-        rep = Replayer(decoder, runner, settings, publish.send if publish is not None else None, result)
+        again = isinstance(source, LogSource | Sequence)  # can be read a second time
+        rep = Replayer(decoder, runner, settings, send, result, reorder=again)
         replay_frames(source, rep, progress, pace)
+        if rep.block_ordered:  # written by blocks: again from the start, in timestamp order
+            runner.close()
+            runner = FmuRunner(fmu, {**DEFAULT_PARAMS, **(params or {})})
+            frames = sorted(source, key=lambda m: m.timestamp)  # stable: the log's order at equal times
+            rep = Replayer(decoder, runner, settings, send, result)
+            rep.reordered = (f"{BLOCK_RUN} or more frames in a row went back in time (a log written by "
+                             f"blocks): its {len(frames)} frames were sorted by timestamp and replayed")
+            replay_frames(frames, rep, progress, pace)
         _check_decoded(rep, log, decoder)
         return rep.finish(getattr(source, "truncated", None), getattr(source, "read_error", None))
     finally:

@@ -23,7 +23,8 @@ SKIP_REASONS = (
     "unmapped",  # in the DBC, but none of its signals is mapped (not an error)
     "malformed",  # shorter than the DBC's length for that message
     "decode_error",  # cantools could not decode it, or a mapped signal is not a finite number
-    "time_reversal",  # its timestamp jumps back before the last accepted frame (replay only)
+    "time_reversal",  # its timestamp jumps back before the last accepted frame
+    "time_glitch",  # its timestamp alone jumps forward by more than a gap (the next frame comes back)
 )
 
 

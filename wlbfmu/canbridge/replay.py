@@ -3,8 +3,16 @@
 The time base is the log's (or bus's) own: t = timestamp − timestamp of the first frame. The
 FMU starts once every mapped input has a value and is stepped at a fixed communication step,
 with each input held at its latest value (zero-order hold); a frame's value acts from the next
-step boundary. A frame whose timestamp jumps back is skipped (``time_reversal``); a silence
-longer than ``gap`` is recorded (the FMU steps through it on the held values).
+step boundary. A silence longer than ``gap`` is recorded (the FMU steps through it on the held
+values, and the inputs go missing after ``input_timeout``).
+
+**Frame order.** A frame whose timestamp jumps back is skipped (``time_reversal``). A frame that
+jumps forward by more than ``gap`` is held until the next frame: if that one comes back to
+before it (by more than ``gap``), the jump was an isolated glitch of that frame alone, skipped
+as ``time_glitch``; otherwise it was a real silence. A jump in the last frame has no next frame
+to confirm it and counts as a glitch. A log in which :data:`BLOCK_RUN` frames in a row go back in
+time is written by blocks (per ID, as some PCAN ``.trc`` exports): :func:`~wlbfmu.canbridge.api.replay_log`
+reads it into memory, sorts it by timestamp (stable) and replays it from the start.
 
 **Watched or not.** A step is *watched* when the FMU took it, every input had a value younger
 than ``input_timeout`` and the inputs were inside the FMU's table. Every other step belongs to a
@@ -35,6 +43,9 @@ __all__ = ["NOT_WATCHED_REASONS", "LogSource", "ReplayResult", "ReplaySettings",
            "write_csv", "write_mf4", "write_plot", "write_summary"]
 
 RESULT_MESSAGE = "BearingStatus"
+
+#: Frames in a row going back in time that mark a log written by blocks, not a glitch.
+BLOCK_RUN = 20
 
 #: Why an interval of the log was not watched.
 NOT_WATCHED_REASONS = (
@@ -128,6 +139,8 @@ class ReplayResult:
         What stopped the reading of the log before its end (the rest of it is unknown).
     last_t : float
         Log time of the last frame accepted [s].
+    reordered : str or None
+        Set when the log was written by blocks and replayed in timestamp order (says so).
     """
 
     t: np.ndarray
@@ -147,6 +160,7 @@ class ReplayResult:
     watched: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
     read_error: str | None = None
     last_t: float = 0.0
+    reordered: str | None = None
 
     @property
     def watched_fully(self) -> bool:
@@ -171,6 +185,7 @@ class ReplayResult:
             "log_seconds": float(self.t[-1]) if self.t.size else 0.0,
             "truncated": self.truncated,
             "read_error": self.read_error,
+            "reordered": self.reordered,
             "not_watched": [{**iv, "start": round(iv["start"], 6), "end": round(iv["end"], 6)}
                             for iv in self.not_watched],
             "not_watched_seconds": round(sum(iv["end"] - iv["start"] for iv in self.not_watched), 6),
@@ -206,10 +221,13 @@ class Replayer:
         Sends a result frame (e.g. ``bus.send``); frames are encoded with ``result`` (the DBC's
         ``BearingStatus``) every ``settings.publish_every`` of log time.
     result : cantools Message, optional
+    reorder : bool
+        The source can be read again in timestamp order: on :data:`BLOCK_RUN` frames in a row
+        going back in time, set :attr:`block_ordered` and stop taking frames.
     """
 
     def __init__(self, decoder: FrameDecoder, runner: FmuRunner, settings: ReplaySettings | None = None,
-                 publish: Callable[[Any], None] | None = None, result=None) -> None:
+                 publish: Callable[[Any], None] | None = None, result=None, reorder: bool = False) -> None:
         self.decoder = decoder
         self.runner = runner
         self.s = settings or ReplaySettings()
@@ -241,6 +259,11 @@ class Replayer:
         self._wall = time.perf_counter()
         self._watched: list[bool] = []
         self._nw: list[dict] = []  # not-watched intervals, merged as they grow
+        self._pending = None  # (t, msg): a frame that jumped forward, until the next one says why
+        self._back_run = 0  # frames in a row that went back in time
+        self.reorder = reorder
+        self.block_ordered = False
+        self.reordered: str | None = None
 
     # -- frames ---------------------------------------------------------------------------------
     def feed(self, msg) -> None:
@@ -249,9 +272,26 @@ class Replayer:
         if self.t0 is None:
             self.t0 = float(msg.timestamp)
         t = float(msg.timestamp) - self.t0
+        if self._pending is not None:
+            pt, pmsg = self._pending
+            self._pending = None
+            if t < pt - self.s.gap:  # back to before the jump: the jump was that frame's alone
+                self.counts["time_glitch"] += 1
+            else:
+                self._accept(pt, pmsg)
         if t < self.last_t - 1e-9:
             self.counts["time_reversal"] += 1
+            self._back_run += 1
+            if self.reorder and self._back_run >= BLOCK_RUN:
+                self.block_ordered = True
             return
+        self._back_run = 0
+        if t - self.last_t > self.s.gap and self.last_t > -math.inf:
+            self._pending = (t, msg)
+            return
+        self._accept(t, msg)
+
+    def _accept(self, t: float, msg) -> None:
         if t - self.last_t > self.s.gap and self.last_t > -math.inf:
             self.gaps.append([self.last_t, t])
         d = self.decoder.decode(msg)
@@ -363,6 +403,9 @@ class Replayer:
 
     def finish(self, truncated: str | None = None, read_error: str | None = None) -> ReplayResult:
         """Results so far (call once the source is exhausted or the bus is closed)."""
+        if self._pending is not None:  # a jump with no later frame to confirm it
+            self._pending = None
+            self.counts["time_glitch"] += 1
         if self.last_t > -math.inf:
             self.advance_to(self.last_t)
         reals = np.array(self._reals, float).reshape(-1, len(OUTPUTS))
@@ -384,7 +427,7 @@ class Replayer:
         return ReplayResult(t, np.array(self._load), np.array(self._speed), outputs, self.counts,
                             _intervals(t, (outputs["lambda_max"] > 0) & watched, self.s.step), self.alarms,
                             self.gaps, self.t0 or 0.0, truncated, self.published, list(self._messages),
-                            time.perf_counter() - self._wall, nw, watched, read_error, last_t)
+                            time.perf_counter() - self._wall, nw, watched, read_error, last_t, self.reordered)
 
 
 def _clip(signal, value: float) -> float:
@@ -420,6 +463,8 @@ def replay_frames(frames: Iterable, replayer: Replayer, progress: Callable[[int,
             if delay > 0:
                 time.sleep(delay)
         replayer.feed(msg)
+        if replayer.block_ordered:
+            return
         if progress is not None and i % 2000 == 0:
             progress(i, replayer.last_t)
 
