@@ -1,8 +1,10 @@
 # pre-commit hooks: `pip install pre-commit && pre-commit install` once per clone.
 #   ruff                          runs on every commit (the rules are in pyproject.toml)
-#   pre-commit run --hook-stage manual pytest-fast
+#   pre-commit run --hook-stage manual pytest-fast --all-files
 #                                 the fast test tier, on demand (it needs the project installed
-#                                 in .venv, as the README's quickstart does)
+#                                 in .venv, as the README's quickstart does). --all-files keeps
+#                                 pre-commit from stashing unstaged changes while the tests run;
+#                                 the tests see the working tree as it is.
 # The hooks are local: pre-commit installs ruff from the package index and clones nothing.
 repos:
   - repo: local
