@@ -9,9 +9,10 @@ Discrete equation at an interior node (i, j), finite volumes on faces, x = R_B �
         + (ω R_B / 2) (c_e − c_w) / Δx + φ_c ∂h/∂t
 
 with the Couette content c(h) = h̄_T(h) + σ φ_s(H) and g = φ_p h³ / (12 η). Circumferential
-faces join two half-cells in series (see :func:`series_face`: harmonic conductance G and a
-conductance-weighted face content c_e), which is exact for a step in the gap at the face —
-the groove edges; axial faces use g at the mean gap of the two nodes.
+faces join the two nodes' gaps in series (see :func:`series_face`: harmonic conductance G and a
+conductance-weighted face content c_e), which is exact for a step in the gap inside the
+interval; the step sits at the groove edge's true position (``FilmGrid.face_weight``), not at
+the mid-face; axial faces use g at the mean gap of the two nodes.
 ``R`` is the net outflow of the node's cell (per area): R = 0 where
 the film is full (p > 0), R ≥ 0 where it has ruptured (p = 0), the Swift–Stieber
 complementarity of Eq. 4.
@@ -92,23 +93,29 @@ def face_conductance(h, h_floor, sigma, inv12eta, rough):
 
 
 @njit(cache=True)
-def series_face(gl, gr, dgl, dgr, cl, cr, dcl, dcr):
-    """Circumferential face between two half-cells in series (a Rayleigh step at the face).
+def series_face(gl, gr, dgl, dgr, cl, cr, dcl, dcr, a):
+    """Circumferential face between two gaps in series (a Rayleigh step inside the interval).
 
-    Flux continuity through the half-cells of gaps h_l and h_r gives the face conductance
-    G = 2 g_l g_r / (g_l + g_r) and Couette content c_f = (g_r c_l + g_l c_r)/(g_l + g_r): a
-    smooth film reduces to the central scheme, and at a groove edge the land's gap governs the
-    flux instead of the groove's (no half-cell smearing of the 2 mm groove into the land).
+    Node l's gap holds over the share a of the interval between the nodes, node r's over 1 − a.
+    Flux continuity, q = −g ∂p/∂x + (U/2) c constant through both, gives the face conductance
+    1/G = a/g_l + (1 − a)/g_r and the Couette content c_f = G (a c_l/g_l + (1 − a) c_r/g_r).
+    With a = 1/2 (half-cells, a smooth film) this is the harmonic mean
+    G = 2 g_l g_r / (g_l + g_r) and c_f = (g_r c_l + g_l c_r)/(g_l + g_r), the central scheme to
+    second order; at a groove edge a is the edge's position (``FilmGrid.face_weight``), so the
+    land's gap governs the flux up to the true edge (no smearing of the 2 mm groove into the
+    land, and no snapping of the edge to the mid-face).
 
     Returns G, dG/dh_l, dG/dh_r, c_f, dc_f/dh_l, dc_f/dh_r.
     """
-    s = gl + gr
-    G = 2.0 * gl * gr / s
-    dG_l = 2.0 * gr * gr / (s * s) * dgl
-    dG_r = 2.0 * gl * gl / (s * s) * dgr
-    cf = (gr * cl + gl * cr) / s
-    dcf_l = gr / s * dcl + gr * (cr - cl) / (s * s) * dgl
-    dcf_r = gl / s * dcr + gl * (cl - cr) / (s * s) * dgr
+    b = 1.0 - a
+    D = a * gr + b * gl
+    D2 = D * D
+    G = gl * gr / D
+    dG_l = a * gr * gr / D2 * dgl
+    dG_r = b * gl * gl / D2 * dgr
+    cf = (a * gr * cl + b * gl * cr) / D
+    dcf_l = a * gr / D * dcl + a * b * gr * (cr - cl) / D2 * dgl
+    dcf_r = b * gl / D * dcr + a * b * gl * (cl - cr) / D2 * dgr
     return G, dG_l, dG_r, cf, dcf_l, dcf_r
 
 
@@ -138,7 +145,7 @@ def node_content(h, h_floor, sigma, rough):
 
 @njit(cache=True)
 def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12eta,
-             sigma, h_floor, rough, mirror):
+             sigma, h_floor, rough, mirror, aw):
     """Residual, Jacobian and sensitivities of the discrete Reynolds equation.
 
     Parameters
@@ -163,6 +170,9 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
         Roughness and the Poiseuille gap floor [m].
     rough, mirror : bool
         Average-Reynolds factors on; last stored row is the mid-plane.
+    aw : ndarray (n_theta,)
+        Share of the face interval (i, i+1) carried by node i's gap (groove-edge position,
+        ``FilmGrid.face_weight``) [-].
 
     Returns
     -------
@@ -200,7 +210,8 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
         ie = (i + 1) % nt
         for j in range(rows):
             gt[i, j], gt_l[i, j], gt_r[i, j], cf[i, j], cf_l[i, j], cf_r[i, j] = series_face(
-                gn[i, j], gn[ie, j], dgn[i, j], dgn[ie, j], c[i, j], c[ie, j], dc[i, j], dc[ie, j])
+                gn[i, j], gn[ie, j], dgn[i, j], dgn[ie, j], c[i, j], c[ie, j], dc[i, j], dc[ie, j],
+                aw[i])
     gy = np.empty((nt, rows - 1))  # axial faces (j, j+1): gap averaged (smooth along y)
     dgy = np.empty((nt, rows - 1))
     for i in range(nt):

@@ -19,6 +19,17 @@ Grooves (Eq. 24–29): each groove's bottom is the half-ellipse centred on the g
 at distance R_B cos γ from the bearing centre, semi-axes R_B sin γ (along the chord) and
 R_B (1 − cos γ) + h_gro (radially), γ half the groove's angular width. The depth at angle θ'
 from the groove centre is r(θ') − R_B where the ray from the bearing centre meets the ellipse.
+
+Groove edges between nodes (sub-cell position)
+----------------------------------------------
+The depth is sampled at the node angles, so a groove edge falls somewhere between a land node
+and a groove node. The circumferential face between nodes i and i + 1 joins the two nodes'
+gaps in series (:func:`solver._film_jit.series_face`); ``FilmGrid.face_weight[i]`` is the share
+a of that interval carried by node i's gap (1 − a by node i + 1's). On a face that crosses a
+groove edge, a is the edge's fractional position from node i, so the land ends where the groove
+does, not at the mid-face; elsewhere a = 1/2 (the central scheme). The groove, at least 1 mm
+deep one node inside its edge against a film of ~0.1 mm, is a pressure reservoir: what the
+flux sees is the length of land up to the edge.
 """
 
 from __future__ import annotations
@@ -30,7 +41,7 @@ import numpy as np
 
 from .params import Bearing, Grooves
 
-__all__ = ["FilmGrid", "groove_depth", "make_grid"]
+__all__ = ["FilmGrid", "face_weights", "groove_depth", "make_grid"]
 
 
 def groove_depth(theta: np.ndarray, grooves: Grooves, radius: float) -> np.ndarray:
@@ -70,6 +81,45 @@ def groove_depth(theta: np.ndarray, grooves: Grooves, radius: float) -> np.ndarr
     return np.maximum(depth, 0.0)
 
 
+def face_weights(theta: np.ndarray, grooves: Grooves, radius: float) -> np.ndarray:
+    """Share of each circumferential face interval carried by its left node's gap.
+
+    Parameters
+    ----------
+    theta : ndarray, shape (n,)
+        Equally spaced node angles over the full circle, rising [rad].
+    grooves : Grooves
+    radius : float
+        Bore radius R_B [m].
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        a_i ∈ [0, 1] for the face between nodes i and (i + 1) mod n [-]: the fractional
+        position of the groove edge from node i where exactly one of the two nodes lies in a
+        groove, 1/2 elsewhere. A groove narrower than the node spacing that holds no node is
+        not seen by the grid at all (its faces keep 1/2), as with node sampling.
+    """
+    theta = np.asarray(theta, dtype=float)
+    n = theta.size
+    a = np.full(n, 0.5)
+    if grooves.count == 0 or grooves.depth == 0.0:
+        return a
+    dtheta = 2.0 * math.pi / n
+    inside = groove_depth(theta, grooves, radius) > 0.0
+    pitch = 2.0 * math.pi / grooves.count
+    gamma = 0.5 * grooves.width
+    centres = grooves.first_centre + pitch * np.arange(grooves.count)
+    edges = np.concatenate([centres - gamma, centres + gamma])
+    for i in np.nonzero(inside != np.roll(inside, -1))[0]:
+        # edges within [θ_i, θ_i + Δθ] (mod 2π, round-off either side of a node allowed)
+        s = (np.mod(edges - theta[i] + math.pi, 2.0 * math.pi) - math.pi) / dtheta
+        s = s[(s >= -1e-9) & (s <= 1.0 + 1e-9)]
+        if s.size == 1:
+            a[i] = min(max(float(s[0]), 0.0), 1.0)
+    return a
+
+
 @dataclass(frozen=True, eq=False)
 class FilmGrid:
     """Finite-difference grid of the film.
@@ -93,6 +143,9 @@ class FilmGrid:
         Groove depth at each angle [m].
     cos, sin : ndarray, shape (n_theta,)
         Components of the bore normal n(θ).
+    face_weight : ndarray, shape (n_theta,)
+        Share of the circumferential face interval (i, i + 1) carried by node i's gap (the
+        groove-edge position, see :func:`face_weights`) [-].
     """
 
     theta: np.ndarray
@@ -105,6 +158,7 @@ class FilmGrid:
     groove: np.ndarray
     cos: np.ndarray
     sin: np.ndarray
+    face_weight: np.ndarray
 
     @property
     def n_theta(self) -> int:
@@ -145,4 +199,5 @@ def make_grid(bearing: Bearing) -> FilmGrid:
     return FilmGrid(
         theta=theta, y=y, rows=rows, mirror=mirror, dx=R * dtheta, dy=dy, weights=weights,
         groove=groove_depth(theta, bearing.grooves, R), cos=np.cos(theta), sin=np.sin(theta),
+        face_weight=face_weights(theta, bearing.grooves, R),
     )

@@ -241,7 +241,7 @@ class FilmProblem:
             p, h, self.alpha * factor, -g.cos[:, None] * factor, -g.sin[:, None] * factor,
             g.cos, g.sin, float(vel[0]), float(vel[1]), g.dx, g.dy, u_half,
             1.0 / (12.0 * self.bearing.lubricant.viscosity), self.sigma, self.h_floor,
-            self.rough, g.mirror)
+            self.rough, g.mirror, g.face_weight)
         pu = p[:, 1:1 + g.unknown_rows]
         cav = diag * pu <= R
         phi = np.where(cav, diag * pu, R)
@@ -402,13 +402,15 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     W = lambda a: np.roll(a, 1, axis=0)  # noqa: E731  west neighbour (i-1)
     gn, dgn = cond(h)
     gE, dgE, cE, dcE = E(gn), E(dgn), E(c), E(dc)
-    ssum = gn + gE
-    G = 2 * gn * gE / ssum  # face (i, i+1), series half-cells
-    G_l = 2 * gE**2 / ssum**2 * dgn
-    G_r = 2 * gn**2 / ssum**2 * dgE
-    cf = (gE * c + gn * cE) / ssum
-    cf_l = gE / ssum * dc + gE * (cE - c) / ssum**2 * dgn
-    cf_r = gn / ssum * dcE + gn * (c - cE) / ssum**2 * dgE
+    a = g.face_weight[:, None]  # share of face (i, i+1) carried by node i (groove-edge position)
+    b = 1 - a
+    D = a * gE + b * gn
+    G = gn * gE / D  # face (i, i+1), the two gaps in series
+    G_l = a * gE**2 / D**2 * dgn
+    G_r = b * gn**2 / D**2 * dgE
+    cf = (a * gE * c + b * gn * cE) / D
+    cf_l = a * gE / D * dc + a * b * gE * (cE - c) / D**2 * dgn
+    cf_r = b * gn / D * dcE + a * b * gn * (c - cE) / D**2 * dgE
     gy, dgy = cond(0.5 * (h[:, :-1] + h[:, 1:]))
     ax, ay = 1 / g.dx**2, 1 / g.dy**2
     cu = 0.5 * speed * problem.bearing.geometry.radius / g.dx

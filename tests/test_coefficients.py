@@ -9,6 +9,7 @@ import pytest
 from solver import Bearing, FilmProblem, OperatingPoint, film_coefficients, solve_equilibrium
 
 FD_RTOL = 0.02  # MODEL.md §5: both methods agree within 2 % on the reference cases
+FINE_FD_STEP = 1e-4  # a tenth of the standard step: the ruptured set stays put for the small cross terms
 
 
 def _max_rel(a: np.ndarray, b: np.ndarray) -> float:
@@ -23,7 +24,12 @@ def test_table3_point(table3_equilibrium):
     assert lin.method == "linear"
     assert fd.method == "fd"
     np.testing.assert_allclose(lin.k, fd.k, rtol=FD_RTOL)
-    np.testing.assert_allclose(lin.b, fd.b, rtol=FD_RTOL)
+    # b_ξκ is 0.4 % of b_ξξ here; at the standard step the ruptured set moves and its difference
+    # is 4.5 % of itself (0.02 % of the matrix), falling with the step as a truncation error
+    # must (0.45 % at step/3). So: the matrix at the standard step, every entry at step/10.
+    assert _max_rel(lin.b, fd.b) < FD_RTOL
+    fine = film_coefficients(st, "fd", step=FINE_FD_STEP)
+    np.testing.assert_allclose(lin.b, fine.b, rtol=FD_RTOL)
 
 
 @pytest.mark.parametrize(("load", "rpm"), [(500.0, 1000.0), (2000.0, 100.0)])

@@ -15,6 +15,7 @@ from .helpers import omega, short_bearing
 
 TWIN_RTOL = 1e-12  # same arithmetic in a different order: agreement to round-off
 SEED = 20261213
+FD_RTOL = 1e-7  # central differences of step 1e-6 on an O(1) smooth law: error ~1e-12 + round-off
 
 
 def test_flow_factor_scalars_match_numpy():
@@ -28,6 +29,39 @@ def test_flow_factor_scalars_match_numpy():
             v, d = fj.shear_factor(h)
             vn, dn = ff.shear_factor(np.array(h))
             assert (v, d) == pytest.approx((float(vn), float(dn)), rel=TWIN_RTOL, abs=1e-300)
+
+
+@pytest.mark.parametrize("a", [0.5, 0.0, 1.0 / 3.0, 0.8, 1.0])
+def test_series_face_is_two_resistances_in_series(a):
+    """series_face against an independent statement of the same physics and its derivatives.
+
+    Reference: two film segments of conductance g_l (share a) and g_r (share 1 − a) carry the
+    same flux q = −g ∂p/∂x + (U/2) c; eliminating the pressure at the step gives
+    q = G Δp/Δx + (U/2) c_f with 1/G = a/g_l + (1 − a)/g_r. Derivatives against central finite
+    differences in h_l and h_r (g = h³, c = h + h², a smooth test law).
+    """
+    def law(h):
+        return h**3, 3 * h**2, h + h**2, 1 + 2 * h
+
+    def face(hl, hr):
+        gl, dgl, cl, dcl = law(hl)
+        gr, dgr, cr, dcr = law(hr)
+        return np.array(fj.series_face(gl, gr, dgl, dgr, cl, cr, dcl, dcr, a))
+
+    hl, hr = 0.7, 1.9
+    G, _, _, cf, _, _ = face(hl, hr)
+    (gl, _, cl, _), (gr, _, cr, _) = law(hl), law(hr)
+    # the pressure drop over each segment at a flux q and unit U/2, Δx: Δp_k = share (c_k − q)/g_k;
+    # the q at which the two drops add to a total drop of −1 (p falls by 1 along x):
+    q = (1.0 + a * cl / gl + (1 - a) * cr / gr) / (a / gl + (1 - a) / gr)
+    assert G * 1.0 + cf == pytest.approx(q, rel=TWIN_RTOL)
+    assert 1.0 / G == pytest.approx(a / gl + (1 - a) / gr, rel=TWIN_RTOL)
+    step = 1e-6
+    fd_l = (face(hl + step, hr) - face(hl - step, hr)) / (2 * step)
+    fd_r = (face(hl, hr + step) - face(hl, hr - step)) / (2 * step)
+    d = face(hl, hr)
+    np.testing.assert_allclose(d[[1, 4]], fd_l[[0, 3]], rtol=FD_RTOL, atol=FD_RTOL * abs(d).max())
+    np.testing.assert_allclose(d[[2, 5]], fd_r[[0, 3]], rtol=FD_RTOL, atol=FD_RTOL * abs(d).max())
 
 
 def _compare_assembly(bearing: Bearing, rpm: float, velocity=(0.02, -0.01), load: float = 2500.0):
@@ -46,7 +80,8 @@ def _compare_assembly(bearing: Bearing, rpm: float, velocity=(0.02, -0.01), load
     args = (p, h, pr.alpha * f, -g.cos[:, None] * f, -g.sin[:, None] * f)
     jit = fj.assemble(*args, g.cos, g.sin, velocity[0], velocity[1], g.dx, g.dy,
                       0.5 * omega(rpm) * bearing.geometry.radius,
-                      1.0 / (12.0 * bearing.lubricant.viscosity), pr.sigma, pr.h_floor, pr.rough, g.mirror)
+                      1.0 / (12.0 * bearing.lubricant.viscosity), pr.sigma, pr.h_floor, pr.rough, g.mirror,
+                      g.face_weight)
     ref = assemble_numpy(pr, *args, omega(rpm), velocity)
     for name, a, b in zip(("R", "diag", "J", "Ge", "Gv", "src"), jit, ref, strict=True):
         scale = np.abs(b).max()
