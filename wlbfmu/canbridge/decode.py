@@ -40,6 +40,10 @@ class Decoded:
 class FrameDecoder:
     """Decode frames with a cantools database into FMU inputs.
 
+    A frame matches a message by its ID number *and* kind: an 11-bit frame only a standard
+    message, a 29-bit frame only an extended one (``is_extended_frame``); another kind is
+    ``unknown_id``. The DBC's frame-ID mask applies (cantools ``get_message_by_frame_id``).
+
     Parameters
     ----------
     db : cantools.database.can.Database
@@ -50,10 +54,22 @@ class FrameDecoder:
     def __init__(self, db, maps: Sequence[ResolvedMap]) -> None:
         self.db = db
         self.maps = list(maps)
-        self._by_id: dict[int, list[ResolvedMap]] = {}
+        self._by_name: dict[str, list[ResolvedMap]] = {}
         for rm in self.maps:
-            self._by_id.setdefault(rm.frame_id, []).append(rm)
-        self._messages = {m.frame_id: m for m in db.messages}
+            self._by_name.setdefault(rm.map.message, []).append(rm)
+        self._messages = {(m.frame_id, bool(m.is_extended_frame)): m for m in db.messages}
+
+    def _message(self, msg):
+        ext = bool(msg.is_extended_id)
+        message = self._messages.get((msg.arbitration_id, ext))
+        if message is not None:
+            return message
+        # cantools decode_message(int) ignores frame_id_mask; get_message_by_frame_id honours it
+        try:
+            message = self.db.get_message_by_frame_id(msg.arbitration_id, force_extended_id=ext)
+        except KeyError:
+            return None
+        return message if bool(message.is_extended_frame) == ext else None
 
     def decode(self, msg) -> Decoded:
         """Classify one ``can.Message``."""
@@ -61,14 +77,11 @@ class FrameDecoder:
             return Decoded("error_frame", {})
         if msg.is_remote_frame:
             return Decoded("remote_frame", {})
-        message = self._messages.get(msg.arbitration_id)
+        message = self._message(msg)
         if message is None:
-            # cantools decode_message(int) ignores frame_id_mask; get_message_by_frame_id honours it
-            try:
-                message = self.db.get_message_by_frame_id(msg.arbitration_id)
-            except KeyError:
-                return Decoded("unknown_id", {}, f"0x{msg.arbitration_id:X}")
-        maps = self._by_id.get(message.frame_id)
+            kind = "29-bit" if msg.is_extended_id else "11-bit"
+            return Decoded("unknown_id", {}, f"0x{msg.arbitration_id:X} ({kind})")
+        maps = self._by_name.get(message.name)
         if not maps:
             return Decoded("unmapped", {})
         data = bytes(msg.data)
