@@ -196,6 +196,18 @@ def test_missing_asammdf_names_the_extra(monkeypatch, tmp_path):
     assert not (tmp_path / "replay.mf4").exists()
 
 
+def test_missing_asammdf_for_an_mf4_log_names_the_extra(monkeypatch, tmp_path):
+    from wlbfmu.canbridge.source import LogSource
+
+    log = tmp_path / "rig.mf4"
+    log.write_bytes(b"")
+    monkeypatch.setitem(sys.modules, "asammdf", None)
+    with pytest.raises(MissingDependencyError) as info:
+        list(LogSource(log))
+    assert info.value.extra == "mf4"
+    assert "pip install 'wlbfmu[mf4]'" in str(info.value)
+
+
 def test_missing_dependency_message():
     err = MissingDependencyError("libcosimpy", "osp")
     assert str(err) == "libcosimpy is not installed: pip install 'wlbfmu[osp]'"

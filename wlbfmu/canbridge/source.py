@@ -17,7 +17,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
+from ..errors import InputError, MissingDependencyError
 
 __all__ = ["LogSource"]
 
@@ -61,6 +61,11 @@ class LogSource:
         if not self.path.is_file():
             raise InputError("log", str(self.path), "an existing log file")
         self.frames, self.read_error, self.truncated = 0, None, None
+        if self.path.suffix.lower() == ".mf4":
+            try:
+                import asammdf  # noqa: F401 - python-can reads MF4 through it
+            except ImportError:
+                raise MissingDependencyError("asammdf", "mf4", "reading an MF4 log") from None
         try:
             reader = can.LogReader(str(self.path))
         except Exception as exc:  # noqa: BLE001 - each reader raises its own (BLFParseError, MdfException…)
