@@ -57,3 +57,56 @@ def test_standard_and_extended_messages_of_one_number_are_told_apart(bearing_fmu
     r = replay_log(frames, db, bearing_fmu, ["W=Ext.Load", "n=Ext.Speed"])
     np.testing.assert_array_equal(r.speed, 500.0)
 
+
+# --- multiplexing ----------------------------------------------------------------------------------
+
+
+def _mux_db():
+    page = Signal("Page", start=0, length=8, is_multiplexer=True)
+    load = _sig("Load", 8, "N", multiplexer_ids=[1], multiplexer_signal="Page")
+    speed = _sig("Speed", 8, "rpm", 0.1, multiplexer_ids=[2], multiplexer_signal="Page")
+    temp = _sig("Temp", 8, "degC", 0.1, multiplexer_ids=[3], multiplexer_signal="Page")
+    shaft = Message(frame_id=0x300, name="Shaft", length=8, signals=[page, load, speed, temp])
+    return Database(messages=[shaft])
+
+
+def _mux_frames(m, seconds=1.0, period=0.01):
+    out = []
+    for k in range(round(seconds / period)):
+        page = 1 + k % 3
+        values = {1: {"Load": 5000}, 2: {"Speed": 150.0}, 3: {"Temp": 20.0}}[page]
+        out.append(msg(period * k, 0x300, m.encode({"Page": page, **values})))
+    return out
+
+
+def test_w_and_n_on_different_multiplexer_pages_are_both_decoded(bearing_fmu):
+    db = _mux_db()
+    frames = _mux_frames(db.get_message_by_name("Shaft"))
+    r = replay_log(frames, db, bearing_fmu, ["W=Shaft.Load", "n=Shaft.Speed"])
+    pages = [f.data[0] for f in frames]
+    assert r.counts["decoded"] == pages.count(1) + pages.count(2)
+    assert r.counts["unmapped"] == pages.count(3)  # the temperature page: no mapped signal
+    assert r.counts["decode_error"] == 0
+    assert r.t.size > 40
+    np.testing.assert_array_equal(r.load, 5000.0)
+    np.testing.assert_allclose(r.speed, 150.0)
+
+
+def test_one_mapped_page_leaves_the_other_pages_unmapped(bearing_fmu):
+    db = _mux_db()
+    shaft = db.get_message_by_name("Shaft")
+    plain = _plain("Other", 0x101)
+    db = Database(messages=[shaft, plain])
+    frames = sorted([*_mux_frames(shaft), *_frames(plain, period=0.01)], key=lambda m: m.timestamp)
+    r = replay_log(frames, db, bearing_fmu, ["W=Other.Load", "n=Shaft.Speed"])
+    pages = [f.data[0] for f in frames if f.arbitration_id == 0x300]
+    assert r.counts["unmapped"] == pages.count(1) + pages.count(3)
+    assert r.counts["decode_error"] == 0
+
+
+def test_an_unknown_multiplexer_page_is_a_decode_error(bearing_fmu):
+    db = _mux_db()
+    frames = _mux_frames(db.get_message_by_name("Shaft"))
+    frames.insert(10, msg(frames[10].timestamp - 1e-4, 0x300, bytes([9, 0, 0, 0, 0, 0, 0, 0])))
+    r = replay_log(frames, db, bearing_fmu, ["W=Shaft.Load", "n=Shaft.Speed"])
+    assert r.counts["decode_error"] == 1

@@ -20,7 +20,7 @@ SKIP_REASONS = (
     "error_frame",  # an error frame (is_error_frame)
     "remote_frame",  # a remote transmission request: no data
     "unknown_id",  # an arbitration ID the DBC does not define
-    "unmapped",  # in the DBC, but none of its signals is mapped (not an error)
+    "unmapped",  # in the DBC, but no mapped signal in it (or on its multiplexer page): not an error
     "malformed",  # shorter than the DBC's length for that message
     "decode_error",  # cantools could not decode it, or a mapped signal is not a finite number
     "time_reversal",  # its timestamp jumps back before the last accepted frame
@@ -43,6 +43,11 @@ class FrameDecoder:
     A frame matches a message by its ID number *and* kind: an 11-bit frame only a standard
     message, a 29-bit frame only an extended one (``is_extended_frame``); another kind is
     ``unknown_id``. The DBC's frame-ID mask applies (cantools ``get_message_by_frame_id``).
+
+    Multiplexed messages decode through cantools' multiplexer support: a frame carries the
+    signals of its page, a mapped signal is taken from the frames that carry it, and a frame of
+    a page without a mapped signal is ``unmapped``. A page the DBC does not define is a
+    ``decode_error``.
 
     Parameters
     ----------
@@ -93,8 +98,12 @@ class FrameDecoder:
             return Decoded("decode_error", {}, f"{message.name}: {exc}")
         values = {}
         for rm in maps:
-            raw = signals.get(rm.map.signal)
+            if rm.map.signal not in signals:  # on another multiplexer page than this frame's
+                continue
+            raw = signals[rm.map.signal]
             if not isinstance(raw, int | float) or not math.isfinite(raw):
                 return Decoded("decode_error", {}, f"{message.name}.{rm.map.signal} = {raw!r}")
             values[rm.map.input] = rm.convert(float(raw))
+        if not values:
+            return Decoded("unmapped", {}, f"{message.name}: a multiplexer page without a mapped signal")
         return Decoded(None, values)
