@@ -1,30 +1,114 @@
-"""Mesh convergence on the default bearing (issue 2, test 2).
+"""Mesh convergence on the default bearing: 160 × 41 (the paper's grid) against 320 × 81.
 
-160 × 41 (the paper's grid) against 320 × 81. Measured at the Table 3 point: film force 0.21 %,
-k_ξξ 0.26 %. At lighter, purely hydrodynamic points k_ξξ differs by 3.5–3.8 % (1000 N at
-1000 r/min, 500 N at 2000 r/min): the groove edges are sampled to half a cell of 2.25°, and
-the minimum film sits next to a groove there. That is a known limit, reported in
-docs/validation.md, not hidden by a looser tolerance here.
+Reference: the same model on the finer grid (mesh convergence is the only outside reference for
+discretisation error). Groove edges are placed at their true angle inside the face interval
+(``FilmGrid.face_weight``); before that they snapped to the mid-face, half a cell of 2.25°, and
+k_ξξ moved by 3.5–3.8 % at the hydrodynamic points, 22 % at 8000 N. What still fails is marked
+``xfail(strict=True)`` with its measured value and cause (docs/validation.md §3), so that a fix
+shows up as an unexpected pass.
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
-from solver import Bearing, Grid, OperatingPoint, solve_point
+from solver import Bearing, Grid, Grooves, OperatingPoint, solve_point
+from solver.sweep import SpeedScanTask, scan_speed
 
-from .helpers import TABLE3_LOAD, TABLE3_RPM
+from .helpers import omega
 
-MESH_RTOL = 0.01  # issue 2 test 2: within 1 %
+MESH_RTOL = 0.01  # film force and k_ξξ within 1 % of the 320 × 81 solution (required)
+CROSSING_RTOL = 0.05  # critical and lift-off speeds within 5 % of 320 × 81 (required)
+COARSE, FINE = Grid(160, 41), Grid(320, 81)
+# The Table 3 point, two hydrodynamic points (minimum film next to a groove edge) and a heavy
+# mixed point (40 % of W on the asperities).
+POINTS = [(2500.0, 400.0), (1000.0, 1000.0), (500.0, 2000.0), (8000.0, 100.0)]
+HEAVY_K_REASON = (
+    "8000 N, 100 r/min: k_xx differs by 4.0 % (F 0.47 %), circumferentially (320 x 41 is within "
+    "1.0 %) and not monotone in the grid (480, 640 nodes: +0.1 %, -0.8 % from 320): docs/validation.md §3"
+)
+# Fig. 16: μ_c = 0.2, the speed grid of examples/paper_figures.py.
+SCAN_MU = 0.2
+SCAN_RPM = np.geomspace(10.0, 2000.0, 20)
+
+
+@functools.cache
+def _point(grid: Grid, load: float, rpm: float):
+    return solve_point(Bearing(grid=grid), OperatingPoint.from_rpm(load, rpm))
+
+
+def _pair(load: float, rpm: float):
+    return _point(COARSE, load, rpm), _point(FINE, load, rpm)
 
 
 @pytest.mark.slow
-def test_table3_point_mesh_converged():
-    op = OperatingPoint.from_rpm(TABLE3_LOAD, TABLE3_RPM)
-    coarse = solve_point(Bearing(grid=Grid(160, 41)), op)
-    fine = solve_point(Bearing(grid=Grid(320, 81)), op)
+@pytest.mark.parametrize(("load", "rpm"), POINTS)
+def test_film_force_mesh_converged(load, rpm):
+    coarse, fine = _pair(load, rpm)
     fc = np.linalg.norm(coarse.equilibrium.film.film_force)
     ff = np.linalg.norm(fine.equilibrium.film.film_force)
     assert fc == pytest.approx(ff, rel=MESH_RTOL)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("load", "rpm"), [
+    *POINTS[:3],
+    pytest.param(*POINTS[3], marks=pytest.mark.xfail(strict=True, reason=HEAVY_K_REASON)),
+])
+def test_stiffness_mesh_converged(load, rpm):
+    coarse, fine = _pair(load, rpm)
     assert coarse.coefficients.k[0, 0] == pytest.approx(fine.coefficients.k[0, 0], rel=MESH_RTOL)
+
+
+def test_face_weights_follow_the_groove_edge():
+    """The edge weight is the edge's position between the nodes, on both grids (geometry)."""
+    from solver.geometry import make_grid
+
+    b = Bearing(grid=COARSE)
+    g = make_grid(b)
+    # default grooves: first centre 22.5°, width 10.5° → edges at 17.25° and 27.75°
+    dth = 360.0 / COARSE.n_theta
+    for edge in (17.25, 27.75):
+        i = int(np.floor(edge / dth))
+        assert g.face_weight[i] == pytest.approx(edge / dth - i, abs=1e-12)
+    assert np.count_nonzero(g.face_weight != 0.5) == 2 * b.grooves.count
+    plain = make_grid(Bearing(grid=COARSE, grooves=Grooves(count=0)))
+    assert np.all(plain.face_weight == 0.5)
+
+
+@functools.cache
+def _scan(grid: Grid, load: float):
+    task = SpeedScanTask(Bearing(grid=grid), load, tuple(omega(n) for n in SCAN_RPM), SCAN_MU)
+    s = scan_speed(task)
+    assert all(c.converged for c in (*s.critical, *s.liftoff))
+    return s
+
+
+def _crossing(grid: Grid, load: float, kind: str) -> float:
+    found = getattr(_scan(grid, load), kind)
+    assert len(found) == 1, (grid, load, kind, found)
+    return found[0].speed
+
+
+CRIT_2025_REASON = (
+    "critical speed at 2025 N: 18.7 r/min on 160 x 41, 15.0 on 320 x 81, 17.1 on 640 x 81: "
+    "320 x 81 is not converged there itself (rupture boundary of the linearised film, §3)"
+)
+LIFT_4050_REASON = (
+    "lift-off at 4050 N: 1266 r/min on 160 x 41, 1081 on 320 x 81, 1082 on 160 x 81: the "
+    "thinnest film sits at the bearing ends and needs 81 axial nodes (§3)"
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("load", "kind"), [
+    pytest.param(2025.0, "critical", marks=pytest.mark.xfail(strict=True, reason=CRIT_2025_REASON)),
+    (2025.0, "liftoff"),
+    (4050.0, "critical"),
+    pytest.param(4050.0, "liftoff", marks=pytest.mark.xfail(strict=True, reason=LIFT_4050_REASON)),
+])
+def test_crossing_speeds_mesh_converged(load, kind):
+    assert _crossing(COARSE, load, kind) == pytest.approx(_crossing(FINE, load, kind), rel=CROSSING_RTOL)
