@@ -23,6 +23,9 @@ from .helpers import omega
 MESH_RTOL = 0.01  # film force and k_ξξ within 1 % of the 320 × 81 solution (required)
 CROSSING_RTOL = 0.05  # critical and lift-off speeds within 5 % of 320 × 81 (required)
 COARSE, FINE = Grid(160, 41), Grid(320, 81)
+# A third-of-a-cell change of the groove width must move k_ξξ by more than the solver's own
+# noise (1e-6 complementarity tolerance): ≥ 0.1 % (measured ~0.8 % per 0.75°).
+WIDTH_STEP_MIN = 1e-3
 # The Table 3 point, two hydrodynamic points (minimum film next to a groove edge) and a heavy
 # mixed point (40 % of W on the asperities).
 POINTS = [(2500.0, 400.0), (1000.0, 1000.0), (500.0, 2000.0), (8000.0, 100.0)]
@@ -77,6 +80,23 @@ def test_face_weights_follow_the_groove_edge():
     assert np.count_nonzero(g.face_weight != 0.5) == 2 * b.grooves.count
     plain = make_grid(Bearing(grid=COARSE, grooves=Grooves(count=0)))
     assert np.all(plain.face_weight == 0.5)
+
+
+def test_groove_width_below_a_cell_is_resolved():
+    """Groove widths a third of a cell apart give distinct, ordered stiffnesses on 160 × 41.
+
+    Reference: a wider groove leaves less land to carry the film, so k_ξξ falls with the width
+    (measured 1.131, 1.104, 1.060 · 10⁹ N/m at 10.5, 12, 13°). With the edges snapped to the
+    mid-face the three widths gave the same result to the last digit.
+    """
+    import math
+
+    k = []
+    for width_deg in (10.5, 11.25, 12.0):  # steps of 0.75° = 1/3 of the 2.25° cell
+        b = Bearing(grid=COARSE, grooves=Grooves(width=math.radians(width_deg)))
+        k.append(solve_point(b, OperatingPoint.from_rpm(4050.0, 400.0)).coefficients.k[0, 0])
+    assert k[0] > k[1] > k[2], k
+    assert min(k[0] - k[1], k[1] - k[2]) > WIDTH_STEP_MIN * k[0], k
 
 
 @functools.cache
