@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -50,11 +51,44 @@ def parse_bus(text: str) -> tuple[str, str]:
     return interface, channel
 
 
-def open_bus(interface: str, channel: str, **kwargs):
-    """A python-can bus; OSError (no such device, no kernel CAN) passes through for the caller."""
+def open_bus(interface: str, channel: str, name: str = "bus", **kwargs):
+    """A python-can bus, or an :class:`~wlbfmu.errors.InputError` naming ``name`` and the bus.
+
+    Parameters
+    ----------
+    interface, channel : str
+        python-can interface (``socketcan``, ``virtual``, ``udp_multicast`` …) and channel.
+    name : str
+        The parameter the bus came from, for the error (``bus`` or ``publish``).
+    **kwargs
+        Passed to ``can.Bus``.
+
+    Raises
+    ------
+    InputError
+        Unknown interface, missing device or kernel support, a bad channel (python-can raises
+        ``CanInterfaceNotImplementedError``, ``CanInitializationError``, ``OSError`` …).
+    """
     import can
 
-    return can.Bus(interface=interface, channel=channel, **kwargs)
+    # A bus whose constructor failed half-way still warns "... was not properly shut down" when
+    # it is collected; it was never ours to shut down, so that line is dropped here.
+    quiet = _NotShutDown()
+    log = logging.getLogger("can.bus")
+    log.addFilter(quiet)
+    try:
+        try:
+            return can.Bus(interface=interface, channel=channel, **kwargs)
+        except (can.CanError, OSError, ImportError, NotImplementedError, ValueError, TypeError) as exc:
+            why = f"{type(exc).__name__}: {exc}"
+    finally:
+        log.removeFilter(quiet)
+    raise InputError(name, f"{interface}:{channel}", f"an available python-can interface and channel ({why})")
+
+
+class _NotShutDown(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:
+        return "not properly shut down" not in record.getMessage()
 
 
 def prepare(dbc, maps: Sequence[str] | None, fmu: str | Path, params: dict | None,
@@ -145,19 +179,19 @@ def monitor_bus(bus, dbc, fmu: str | Path, maps: Sequence[str] | None = None, pa
     import time
 
     runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None)
-    rep = Replayer(decoder, runner, settings, publish.send if publish is not None else None, result)
-    end = None if duration is None else time.monotonic() + duration
     try:
-        while not (stop is not None and stop.is_set()) and not (end is not None and time.monotonic() > end):
-            msg = bus.recv(timeout=0.05)
-            if msg is None:
-                continue
-            rep.feed(msg)
-            if on_step is not None:
-                on_step(rep)
-    except KeyboardInterrupt:
-        pass
-    try:
+        rep = Replayer(decoder, runner, settings, publish.send if publish is not None else None, result)
+        end = None if duration is None else time.monotonic() + duration
+        try:
+            while not (stop is not None and stop.is_set()) and (end is None or time.monotonic() <= end):
+                msg = bus.recv(timeout=0.05)
+                if msg is None:
+                    continue
+                rep.feed(msg)
+                if on_step is not None:
+                    on_step(rep)
+        except KeyboardInterrupt:
+            pass
         return rep.finish()
     finally:
-        runner.close()
+        runner.close()  # on every path: a bus error, Ctrl-C, a failing callback

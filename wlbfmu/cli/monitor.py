@@ -24,22 +24,21 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import contextlib
+
     from wlbfmu.canbridge.api import monitor_bus, open_bus, parse_bus
     from wlbfmu.errors import InputError
 
     try:
-        bus = open_bus(args.interface, args.channel)
-    except OSError as exc:
-        raise InputError("--interface/--channel", f"{args.interface}:{args.channel}",
-                         f"an available CAN interface ({exc})") from None
-    out_bus = open_bus(*parse_bus(args.publish)) if args.publish else None
-    try:
-        result = monitor_bus(bus, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
-                             publish=out_bus, duration=args.duration)
+        with contextlib.ExitStack() as buses:  # every bus opened is shut down, on every path
+            bus = open_bus(args.interface, args.channel, name="bus")
+            buses.callback(bus.shutdown)
+            out_bus = None
+            if args.publish:
+                out_bus = open_bus(*parse_bus(args.publish), name="publish")
+                buses.callback(out_bus.shutdown)
+            result = monitor_bus(bus, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
+                                 publish=out_bus, duration=args.duration)
     except InputError as exc:
         raise flagged(exc) from None
-    finally:
-        bus.shutdown()
-        if out_bus is not None:
-            out_bus.shutdown()
     return report(result, args, f"{args.interface}:{args.channel}")

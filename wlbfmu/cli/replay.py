@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     if args.realtime and not args.speed_factor > 0:
         raise InputError("--speed-factor", args.speed_factor, "a number > 0")
     try:
-        bus = open_bus(*parse_bus(args.publish)) if args.publish else None
+        bus = open_bus(*parse_bus(args.publish), name="publish") if args.publish else None
         try:
             result = replay_log(args.log, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
                                 publish=bus, pace=args.speed_factor if args.realtime else None,
