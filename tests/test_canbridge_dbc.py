@@ -13,6 +13,8 @@ from cantools.database import Database, Message, Signal  # noqa: E402
 from cantools.database.conversion import BaseConversion  # noqa: E402
 
 from wlbfmu.canbridge.api import replay_log  # noqa: E402
+from wlbfmu.cli import main  # noqa: E402
+from wlbfmu.errors import InputError  # noqa: E402
 
 from .can_helpers import msg  # noqa: E402
 
@@ -110,3 +112,57 @@ def test_an_unknown_multiplexer_page_is_a_decode_error(bearing_fmu):
     frames.insert(10, msg(frames[10].timestamp - 1e-4, 0x300, bytes([9, 0, 0, 0, 0, 0, 0, 0])))
     r = replay_log(frames, db, bearing_fmu, ["W=Shaft.Load", "n=Shaft.Speed"])
     assert r.counts["decode_error"] == 1
+
+
+# --- strict loading and unit spellings -------------------------------------------------------------
+
+OVERLAPPING_DBC = """VERSION ""
+
+BU_: Rig
+
+BO_ 257 ShaftSpeed: 8 Rig
+ SG_ Speed : 0|16@1+ (0.05,0) [0|3000] "U/min" Rig
+
+BO_ 258 BearingLoad: 8 Rig
+ SG_ LoadCmd : 16|16@1+ (1,0) [0|65535] "N" Rig
+
+BO_ 259 ShaftTorque: 8 Rig
+ SG_ Torque : 0|16@1- (0.1,0) [-3276.8|3276.7] "N.m" Rig
+ SG_ TorqueLow : 0|8@1+ (1,0) [0|255] "" Rig
+"""
+
+
+def test_a_dbc_with_overlapping_signals_needs_no_dbc_strict(bearing_fmu, tmp_path, capsys):
+    """cantools' strict loading refuses overlapping signals (as in opendbc's vw_mqb.dbc). Such a
+    message cannot be decoded (cantools: "unpacking failed"), but the others of the DBC can."""
+    dbc = tmp_path / "overlap.dbc"
+    dbc.write_text(OVERLAPPING_DBC)
+    with pytest.raises(cantools.database.UnsupportedDatabaseFormatError):
+        cantools.database.load_file(str(dbc))  # the premise: cantools refuses it strictly
+    from .can_helpers import good, rig_db, write_log
+
+    log = write_log(tmp_path / "l.asc", [f for k in range(50) for f in good(rig_db(), 0.02 * k)])
+    base = ["replay", str(log), "--dbc", str(dbc), "--fmu", str(bearing_fmu), "--map",
+            "W=BearingLoad.LoadCmd", "--map", "n=ShaftSpeed.Speed", "--json"]
+    assert main(base) == 2
+    err = capsys.readouterr().err
+    assert "--no-dbc-strict" in err
+    assert len(err.strip().splitlines()) == 1
+    assert main([*base, "--no-dbc-strict"]) == 0
+    assert main([*base, "--dbc-strict"]) == 2
+    with pytest.raises(InputError, match="dbc_strict=False"):
+        replay_log(log, dbc, bearing_fmu, ["W=BearingLoad.LoadCmd", "n=ShaftSpeed.Speed"])
+    r = replay_log(log, dbc, bearing_fmu, ["W=BearingLoad.LoadCmd", "n=ShaftSpeed.Speed"], dbc_strict=False)
+    assert r.speed[-1] == pytest.approx(100.0)  # "U/min" read as r/min
+
+
+SPEED_UNITS = ["rpm", "RPM", "r/min", "U/min", "u/min", "1/min", "rev/min", "min-1", "min^-1"]
+
+
+@pytest.mark.parametrize("unit", SPEED_UNITS)
+def test_speed_unit_spellings_convert_as_rpm(unit):
+    from wlbfmu.canbridge.mapping import parse_map, resolve_maps
+
+    m = Message(frame_id=0x101, name="Shaft", length=8, signals=[_sig("N", 0, unit)])
+    (rm,) = resolve_maps([parse_map("n=Shaft.N")], Database(messages=[m]))
+    assert rm.convert(123.0) == 123.0

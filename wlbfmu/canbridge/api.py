@@ -30,17 +30,35 @@ __all__ = ["DEFAULT_PARAMS", "load_dbc", "monitor_bus", "open_bus", "parse_bus",
 DEFAULT_PARAMS = {"update_tolerance": 0.02}
 
 
-def load_dbc(path: str | Path):
-    """Read a DBC (errors name the file)."""
+def load_dbc(path: str | Path, strict: bool = True):
+    """Read a DBC (errors name the file).
+
+    Parameters
+    ----------
+    path : path
+    strict : bool
+        cantools' strict loading, which refuses overlapping signals and signals beyond their
+        message's length. Many DBCs in use (opendbc's ``vw_mqb.dbc``, ``mazda_3_2019.dbc`` …) need
+        ``strict=False``; the error says so when that alone would load the file.
+    """
     import cantools
 
     path = Path(path)
     if not path.is_file():
         raise InputError("dbc", str(path), "an existing DBC file")
     try:
-        return cantools.database.load_file(str(path), database_format="dbc")
+        return cantools.database.load_file(str(path), database_format="dbc", strict=strict)
     except Exception as exc:  # noqa: BLE001 - cantools raises several parse error types
-        raise InputError("dbc", str(path), f"a valid DBC ({exc})") from None
+        why = " ".join(str(exc).split())
+    if strict:
+        try:
+            cantools.database.load_file(str(path), database_format="dbc", strict=False)
+        except Exception:  # noqa: BLE001 - not loadable either way: the first error stands
+            pass
+        else:
+            raise InputError("dbc", str(path), f"a DBC that passes cantools' strict checks ({why}); "
+                             "dbc_strict=False loads it without them")
+    raise InputError("dbc", str(path), f"a valid DBC ({why})")
 
 
 def parse_bus(text: str) -> tuple[str, str]:
@@ -92,9 +110,9 @@ class _NotShutDown(logging.Filter):
 
 
 def prepare(dbc, maps: Sequence[str] | None, fmu: str | Path, params: dict | None,
-            publish: bool) -> tuple[FmuRunner, FrameDecoder, object]:
+            publish: bool, dbc_strict: bool = True) -> tuple[FmuRunner, FrameDecoder, object]:
     """Load and check everything before any frame is read (mapping errors come first)."""
-    db = load_dbc(dbc) if not hasattr(dbc, "messages") else dbc
+    db = load_dbc(dbc, dbc_strict) if not hasattr(dbc, "messages") else dbc
     parsed = [parse_map(m) for m in (maps or DEFAULT_MAPS)]
     inputs = {m.input for m in parsed}
     if inputs != {"W", "n"}:
@@ -114,8 +132,8 @@ def prepare(dbc, maps: Sequence[str] | None, fmu: str | Path, params: dict | Non
 
 def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None = None,
                params: dict | None = None, settings: ReplaySettings | None = None, publish=None,
-               pace: float | None = None, progress: Callable[[int, float], None] | None = None
-               ) -> ReplayResult:
+               pace: float | None = None, progress: Callable[[int, float], None] | None = None,
+               dbc_strict: bool = True) -> ReplayResult:
     """Replay a log file through the FMU.
 
     Parameters
@@ -134,8 +152,11 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
         Result frames are sent on it.
     pace : float, optional
         Follow the log's clock at this speed factor (1 = real time).
+    progress : callable(frames, log_time), optional
+    dbc_strict : bool
+        cantools' strict DBC checks (see :func:`load_dbc`).
     """
-    runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None)
+    runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None, dbc_strict)
     source = LogSource(log) if isinstance(log, str | Path) else log
     send = publish.send if publish is not None else None
     try:
@@ -170,15 +191,15 @@ def _check_decoded(rep: Replayer, log, decoder: FrameDecoder) -> None:
 
 def monitor_bus(bus, dbc, fmu: str | Path, maps: Sequence[str] | None = None, params: dict | None = None,
                 settings: ReplaySettings | None = None, publish=None, stop: threading.Event | None = None,
-                duration: float | None = None, on_step: Callable[[Replayer], None] | None = None
-                ) -> ReplayResult:
+                duration: float | None = None, on_step: Callable[[Replayer], None] | None = None,
+                dbc_strict: bool = True) -> ReplayResult:
     """Listen to a live bus until ``stop`` is set, ``duration`` (wall s) passes, or Ctrl-C.
 
     The results are flushed in every case (a KeyboardInterrupt ends the loop cleanly).
     """
     import time
 
-    runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None)
+    runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None, dbc_strict)
     try:
         rep = Replayer(decoder, runner, settings, publish.send if publish is not None else None, result)
         end = None if duration is None else time.monotonic() + duration

@@ -1,7 +1,8 @@
 """Signal → FMU-input mappings: ``INPUT=Message.Signal[*scale][+offset]`` (pure, no I/O).
 
 Without an explicit scale or offset a mapping converts by the DBC signal's unit to the input's
-unit: speed from rpm, r/min, rad/s or Hz (revolutions per second) to rpm; load from N or kN, or
+unit: speed from rpm (also spelled RPM, r/min, 1/min, U/min, rev/min, min-1), rad/s, or Hz, r/s
+(revolutions per second) to rpm; load from N or kN, or
 from a loading pressure (Pa, kPa, MPa, bar) through W = p · 2 R_B L with the bearing's projected
 area (MODEL.md §10). With an explicit ``*scale`` and/or ``+offset`` the value is
 ``physical · scale + offset`` and no unit conversion is applied.
@@ -24,7 +25,10 @@ INPUT_UNITS = {"W": "N", "n": "rpm"}
 #: Mappings used when none are given (the rig DBC of examples/rig/).
 DEFAULT_MAPS = ("W=BearingLoad.LoadingPressure", "n=ShaftSpeed.Speed")
 
-_SPEED = {"rpm": 1.0, "r/min": 1.0, "1/min": 1.0, "rad/s": 30.0 / math.pi, "hz": 60.0, "rps": 60.0}
+#: Speed unit spellings (lower case) → rpm. ``U/min`` is the German "Umdrehungen pro Minute".
+_RPM = ("rpm", "r/min", "1/min", "u/min", "rev/min", "revs/min", "min-1", "min^-1", "1/mn")
+_SPEED = {**dict.fromkeys(_RPM, 1.0), "rad/s": 30.0 / math.pi, "hz": 60.0, "rps": 60.0, "r/s": 60.0,
+          "rev/s": 60.0}
 _FORCE = {"n": 1.0, "kn": 1e3}
 _PRESSURE = {"pa": 1.0, "kpa": 1e3, "mpa": 1e6, "bar": 1e5}
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"

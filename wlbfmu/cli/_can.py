@@ -36,6 +36,9 @@ def bridge_options() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(add_help=False)
     g = p.add_argument_group("CAN bridge")
     g.add_argument("--dbc", required=True, metavar="FILE.dbc", help="DBC that decodes the frames")
+    g.add_argument("--dbc-strict", action=argparse.BooleanOptionalAction, default=True,
+                   help="cantools' strict DBC checks (default on); --no-dbc-strict loads DBCs with "
+                        "overlapping signals, as many in use have")
     g.add_argument("--map", dest="maps", action="append", metavar="INPUT=Message.Signal[*scale][+offset]",
                    help="map a signal to FMU input W [N] or n [rpm] (repeatable; default "
                         "W=BearingLoad.LoadingPressure n=ShaftSpeed.Speed, converted by DBC unit)")
@@ -84,7 +87,7 @@ def flagged(exc):
 
     flag = FLAGS.get(getattr(exc, "name", None))
     if type(exc) is InputError and flag is not None:
-        return InputError(flag, exc.value, exc.expected)
+        return InputError(flag, exc.value, exc.expected.replace("dbc_strict=False", "--no-dbc-strict"))
     return exc
 
 

@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
                 out_bus = open_bus(*parse_bus(args.publish), name="publish")
                 buses.callback(out_bus.shutdown)
             result = monitor_bus(bus, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
-                                 publish=out_bus, duration=args.duration)
+                                 publish=out_bus, duration=args.duration, dbc_strict=args.dbc_strict)
     except InputError as exc:
         raise flagged(exc) from None
     return report(result, args, f"{args.interface}:{args.channel}")

@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
         try:
             result = replay_log(args.log, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
                                 publish=bus, pace=args.speed_factor if args.realtime else None,
-                                progress=progress_ticker("replay"))
+                                progress=progress_ticker("replay"), dbc_strict=args.dbc_strict)
         finally:
             if bus is not None:
                 bus.shutdown()
