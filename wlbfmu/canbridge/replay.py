@@ -80,8 +80,10 @@ class ReplaySettings:
     filter : float
         Time constant of a first-order low-pass on each mapped input [s] (0: none). The FMU is a
         quasi-static table model; sensor noise passed through unfiltered only makes it
-        re-evaluate its operating point at every step. 0.1 s keeps a 1 Hz load or speed change
-        to within 1 % in amplitude, and delays it by about 0.1 s.
+        re-evaluate its operating point at every step. The gain at frequency f is
+        1/√(1 + (2π f τ)²): with 0.1 s a 1 Hz load or speed change passes at 0.85 of its
+        amplitude (−15 %), delayed by about 0.09 s (phase atan(2π f τ) = 32°); a 0.1 Hz change
+        passes at 0.998. Rig load and speed programmes change over seconds.
     """
 
     step: float = 0.02
