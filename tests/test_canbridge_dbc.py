@@ -166,3 +166,34 @@ def test_speed_unit_spellings_convert_as_rpm(unit):
     m = Message(frame_id=0x101, name="Shaft", length=8, signals=[_sig("N", 0, unit)])
     (rm,) = resolve_maps([parse_map("n=Shaft.N")], Database(messages=[m]))
     assert rm.convert(123.0) == 123.0
+
+
+# --- J1939 -----------------------------------------------------------------------------------------
+
+
+def test_j1939_messages_match_on_pgn_and_source_address(bearing_fmu):
+    """A J1939 DBC message at priority 7 takes frames of its PGN and source address at any
+    priority (the priority is arbitration, not identity); another source address does not."""
+    from cantools.j1939 import frame_id_pack
+
+    dbc_id = frame_id_pack(7, 0, 0, 0xFE, 0xF1, 0x21)  # PGN 0xFEF1 (PDU2), source address 0x21
+    j = _plain("Shaft1939", dbc_id, extended=True, protocol="j1939")
+    db = Database(messages=[j])
+    at6 = frame_id_pack(6, 0, 0, 0xFE, 0xF1, 0x21)
+    other_sa = frame_id_pack(7, 0, 0, 0xFE, 0xF1, 0x22)
+    frames = sorted([*_frames(j, arb=at6), *_frames(j, speed=500.0, arb=other_sa)], key=lambda m: m.timestamp)
+    r = replay_log(frames, db, bearing_fmu, ["W=Shaft1939.Load", "n=Shaft1939.Speed"])
+    assert r.counts["decoded"] == len(frames) // 2
+    assert r.counts["unknown_id"] == len(frames) // 2
+    np.testing.assert_allclose(r.speed, 100.0)
+
+
+def test_a_plain_extended_message_needs_its_exact_id_not_j1939(bearing_fmu):
+    from cantools.j1939 import frame_id_pack
+
+    m = _plain("Ext", frame_id_pack(7, 0, 0, 0xFE, 0xF1, 0x21), extended=True)  # no J1939 protocol
+    at6 = frame_id_pack(6, 0, 0, 0xFE, 0xF1, 0x21)
+    frames = [*_frames(m, seconds=0.2), *_frames(m, seconds=0.2, arb=at6)]
+    frames.sort(key=lambda f: f.timestamp)
+    r = replay_log(frames, Database(messages=[m]), bearing_fmu, ["W=Ext.Load", "n=Ext.Speed"])
+    assert r.counts["unknown_id"] == len(frames) // 2

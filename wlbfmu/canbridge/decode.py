@@ -43,6 +43,9 @@ class FrameDecoder:
     A frame matches a message by its ID number *and* kind: an 11-bit frame only a standard
     message, a 29-bit frame only an extended one (``is_extended_frame``); another kind is
     ``unknown_id``. The DBC's frame-ID mask applies (cantools ``get_message_by_frame_id``).
+    J1939 messages (cantools ``Message.protocol == "j1939"``, from the DBC's ``VFrameFormat``
+    ``J1939PG``) match 29-bit frames on PGN and source address (``cantools.j1939``), whatever
+    the priority: a J1939 DBC lists a message at one priority, senders may use another.
 
     Multiplexed messages decode through cantools' multiplexer support: a frame carries the
     signals of its page, a mapped signal is taken from the frames that carry it, and a frame of
@@ -63,6 +66,8 @@ class FrameDecoder:
         for rm in self.maps:
             self._by_name.setdefault(rm.map.message, []).append(rm)
         self._messages = {(m.frame_id, bool(m.is_extended_frame)): m for m in db.messages}
+        self._j1939 = {_pgn_sa(m.frame_id): m for m in db.messages
+                       if m.protocol == "j1939" and m.is_extended_frame}
 
     def _message(self, msg):
         ext = bool(msg.is_extended_id)
@@ -73,8 +78,12 @@ class FrameDecoder:
         try:
             message = self.db.get_message_by_frame_id(msg.arbitration_id, force_extended_id=ext)
         except KeyError:
-            return None
-        return message if bool(message.is_extended_frame) == ext else None
+            message = None
+        if message is not None and bool(message.is_extended_frame) == ext:
+            return message
+        if ext and self._j1939:
+            return self._j1939.get(_pgn_sa(msg.arbitration_id))
+        return None
 
     def decode(self, msg) -> Decoded:
         """Classify one ``can.Message``."""
@@ -107,3 +116,10 @@ class FrameDecoder:
         if not values:
             return Decoded("unmapped", {}, f"{message.name}: a multiplexer page without a mapped signal")
         return Decoded(None, values)
+
+
+def _pgn_sa(frame_id: int) -> tuple[int, int]:
+    """(PGN, source address) of a 29-bit J1939 frame ID."""
+    from cantools.j1939 import frame_id_unpack, pgn_from_frame_id
+
+    return pgn_from_frame_id(frame_id), frame_id_unpack(frame_id).source_address
