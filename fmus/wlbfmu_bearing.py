@@ -1,9 +1,11 @@
 """pythonfmu slave of the wlbfmu water-lubricated bearing (FMI 2.0 co-simulation).
 
-``wlbfmu build`` copies this script into the FMU (renamed when ``--name`` is given, so that two
-FMUs never share a module name in one process), next to ``<module>_runtime.py`` (the NumPy run
-time, :mod:`wlbfmu.fmu.runtime`) and ``wlbfmu_table.npz`` (the operating table). At run time the
-importing process needs Python with NumPy; nothing of wlbfmu or its solver.
+``wlbfmu build`` copies this script into the FMU as ``<module>_impl.py`` (the module named after
+the model, so that two FMUs never share a module name in one process), with a small entry script
+``<module>.py`` subclassing :class:`WlbfmuBearing` under the model's name, next to
+``<module>_runtime.py`` (the NumPy run time, :mod:`wlbfmu.fmu.runtime`), ``<module>_interface.py``
+(the variable table, :mod:`wlbfmu.fmu.interface`) and ``wlbfmu_table.npz`` (the operating table).
+At run time the importing process needs Python with NumPy; nothing of wlbfmu or its solver.
 
 Error handling: pythonfmu 0.7 turns a Python exception into fmi2Fatal, so nothing here raises.
 Bad inputs (NaN, infinite, negative) or parameters make ``do_step`` log an error and return
@@ -22,8 +24,17 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Intege
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
-rt = importlib.import_module(__name__ + "_runtime")
-iface = importlib.import_module(__name__ + "_interface")
+# In a built FMU this module is ``<module>_impl``, imported once per process by the small entry
+# script ``<module>.py`` that pythonfmu re-executes at every instantiation; its siblings share the
+# module prefix, so FMUs of different names never collide in one process.
+_BASE = __name__.removesuffix("_impl")
+rt = importlib.import_module(_BASE + "_runtime")
+iface = importlib.import_module(_BASE + "_interface")
+#: Operating tables read in this process: {(path, mtime): OperatingTable}; read-only once built,
+#: so instances share them (an instantiation then costs no file read or slope computation).
+_TABLES: dict = {}
+#: One reference to the entry script's globals per instantiation (see the builder's ``ENTRY``).
+ENTRY_GLOBALS: list = []
 
 TABLE_FILE = "wlbfmu_table.npz"
 RPM = math.pi / 30.0
@@ -61,7 +72,10 @@ class WlbfmuBearing(Fmi2Slave):
         self._logged = set()  # (call, value reference) of wrong calls already logged
         table = Path(self.resources or ".") / TABLE_FILE
         if table.is_file():  # read-only: at build time the resources folder is pythonfmu's temp copy
-            self._runtime = rt.BearingRuntime(rt.OperatingTable.from_npz(table))
+            key = (str(table.resolve()), table.stat().st_mtime_ns)
+            if key not in _TABLES:
+                _TABLES[key] = rt.OperatingTable.from_npz(table)
+            self._runtime = rt.BearingRuntime(_TABLES[key])
             d = self._runtime.table.meta["dynamics"]
             for name in iface.DYNAMICS:
                 setattr(self, name, d[name])

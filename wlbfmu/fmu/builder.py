@@ -35,6 +35,21 @@ DEFAULT_NAME = "WlbfmuBearing"
 TEMPLATE_MODULE = "wlbfmu_bearing"
 TEMPLATE_CLASS = "WlbfmuBearing"
 _NAME = re.compile(r"^[A-Z][A-Za-z0-9]{0,62}$")
+#: The FMU's entry script. pythonfmu 0.7 compiles and executes this file at every instantiation
+#: (and keeps part of what that allocates), so it only subclasses the slave of ``<module>_impl``,
+#: which Python imports once per process.
+ENTRY = '''"""Entry point of the {name} FMU (wlbfmu): the slave is {template} of the _impl module."""
+import importlib
+
+_impl = importlib.import_module(__name__ + "_impl")
+# pythonfmu 0.7 drops one reference to this module's globals at every instantiation (a borrowed
+# reference released in its findClass); keep one per execution so the module outlives the process.
+_impl.ENTRY_GLOBALS.append(globals())
+
+
+class {name}(_impl.{template}):
+    """Water-lubricated stern-tube bearing: friction-induced vibration and stability index."""
+'''
 
 #: Units: name → (SI base-unit exponents, factor to SI). FMI 2.0 BaseUnit attributes.
 UNITS = {
@@ -125,14 +140,16 @@ def build_fmu(table: OperatingTable, out: str | Path = "fmus/build", name: str =
     with tempfile.TemporaryDirectory(prefix="wlbfmu_build_") as tmp:
         stage = Path(tmp)
         script = stage / f"{module}.py"
-        script.write_text(slave_template().replace(f"class {TEMPLATE_CLASS}(", f"class {name}("))
+        script.write_text(ENTRY.format(name=name, template=TEMPLATE_CLASS))
+        (stage / f"{module}_impl.py").write_text(slave_template())
         runtime = stage / f"{module}_runtime.py"
         shutil.copy2(Path(__file__).with_name("runtime.py"), runtime)
         interface = stage / f"{module}_interface.py"
         shutil.copy2(Path(__file__).with_name("interface.py"), interface)
         npz = save_table(table, stage / "wlbfmu_table.npz")
         cmd = [sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(stage / "fmu"),
-               "--handle-state", "--serialize-state", str(runtime), str(interface), str(npz)]
+               "--handle-state", "--serialize-state", str(stage / f"{module}_impl.py"), str(runtime),
+               str(interface), str(npz)]
         proc = subprocess.run(cmd, capture_output=True, text=True, cwd=stage, check=False)
         built = stage / "fmu" / f"{name}.fmu"
         if proc.returncode != 0 or not built.is_file():

@@ -49,6 +49,11 @@ SCALE_FLOOR = 1e-9
 #: Longest single exponential [s]: expm(A·h) of the stiff SI system loses the decay to round-off
 #: (NaN) near h = 1e6 s; longer free motion is Φ(h)ᵏ by squaring.
 SEGMENT_MAX = 1.0
+#: Analysed operating points shared by the instances of one process, {(table, key): Point}
+#: (a Point is never modified): a new instance at the start point, or instances driven alike,
+#: interpolate and solve the eigenproblem once.
+_POINTS: dict = {}
+MAX_SHARED_POINTS = 256
 #: Growth allowed over one chunk of an unstable step, as λ_max·h [-]: e^20 ≈ 5e8 times the
 #: saturation bound stays far from overflow, and the motion is saturated after every chunk.
 CHUNK_GROWTH = 20.0
@@ -411,7 +416,13 @@ class BearingRuntime:
                 and abs(speed - self._key[1]) <= tolerance * abs(self._key[1])):
             return self._op
         previous = getattr(self, "_op", None)
-        self._op = self._point(load, speed, mj, mb, ks, delta, mu)
+        shared = (self.table, key)
+        point = _POINTS.get(shared)
+        if point is None:
+            if len(_POINTS) >= MAX_SHARED_POINTS:
+                _POINTS.clear()
+            point = _POINTS[shared] = self._point(load, speed, mj, mb, ks, delta, mu)
+        self._op = point
         if not hold:
             op, self._op = self._op, previous
             return op
