@@ -129,6 +129,8 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
             if trial.success and res_t < res:
                 break
             dx *= 0.5
+        logger.debug("equilibrium it %d: e/C = (%.4f, %.4f), residual %.3g -> %.3g, film %s (%d its, %.2g)",
+                     it, *((x + dx) / C), res, res_t, trial.success, trial.iterations, trial.residual)
         if not trial.success:
             st = trial
             break

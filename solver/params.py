@@ -14,7 +14,12 @@ from dataclasses import dataclass, field, replace
 
 from .errors import InputError, check_finite
 
+# Bush deformation models: none; the local thin layer (Winkler, consistent with Eq. 38); the
+# paper's influence-function method (IFM): a layer bonded to a rigid housing (docs/model.md).
+DEFORMATION_MODELS = ("rigid", "winkler", "ifm")
+
 __all__ = [
+    "DEFORMATION_MODELS",
     "Bearing",
     "Bush",
     "ContactModel",
@@ -154,7 +159,9 @@ class Bush:
         **[A]** Hardness H_B [Pa] of the softer (bush) material for Kogut–Etsion. 0.12 GPa:
         Vickers hardness of polyamide-type polymers (about 12 HV) with E ≈ 2–3 GPa.
     deformation : str
-        **[A]** ``"winkler"`` (local thin layer, MODEL.md §3, consistent with Eq. 38) or ``"rigid"``.
+        **[A]** ``"winkler"`` (local thin layer, consistent with Eq. 38), ``"ifm"`` (influence
+        coefficients of a layer bonded to a rigid housing, the paper's IFM: docs/model.md) or
+        ``"rigid"``.
     """
 
     modulus: float = 2.32e9
@@ -170,12 +177,17 @@ class Bush:
             raise InputError("bush.poisson", self.poisson, "a number in [0, 0.5)")
         check_finite("bush.thickness", self.thickness, 0.0, 1.0, lo_open=True, unit="m")
         check_finite("bush.hardness", self.hardness, 0.0, 1e12, lo_open=True, unit="Pa")
-        if self.deformation not in ("winkler", "rigid"):
-            raise InputError("bush.deformation", self.deformation, "'winkler' or 'rigid'")
+        if self.deformation not in DEFORMATION_MODELS:
+            raise InputError("bush.deformation", self.deformation,
+                             " or ".join(repr(m) for m in DEFORMATION_MODELS))
 
     @property
     def compliance(self) -> float:
-        """Winkler compliance (1 − ν²) h_1 / E [m/Pa]; 0 for a rigid bush."""
+        """Winkler compliance (1 − ν²) h_1 / E [m/Pa]; 0 for a rigid bush.
+
+        For ``"ifm"`` this is only Winkler's value, for comparison: the film solve takes the
+        bonded layer's influence coefficients (:mod:`solver.deformation`).
+        """
         if self.deformation == "rigid":
             return 0.0
         return (1.0 - self.poisson**2) * self.thickness / self.modulus

@@ -25,6 +25,7 @@ import scipy.sparse.linalg as spla
 
 from . import flow_factors as ff
 from .contact import ContactTable, build_contact_table, local_film, table_eval
+from .deformation import InfluenceOperator, influence_operator
 from .errors import InputError, ReynoldsConvergenceError
 from .geometry import FilmGrid, make_grid
 from .params import Bearing
@@ -42,6 +43,7 @@ MERIT_GROWTH = 10.0
 # predicts pressures whose deformation opens the film many times over, and the iteration
 # oscillates between overshoots (soft elastohydrodynamic contact).
 MAX_FILM_CHANGE = 0.5
+GMRES_MAXITER_REPORT = 400  # reported with a failed linearised influence-bush solve
 
 
 @dataclass(eq=False)
@@ -67,8 +69,12 @@ class FilmState:
     iterations: int
     residual: float
     success: bool
+    shift: np.ndarray | None = None  # non-local bush deformation s = N q (influence bush only)
+    jh: np.ndarray | None = None  # ∂R/∂h stencil at the solution (influence bush only)
+    krylov_iterations: int = 0  # GMRES iterations of the influence-bush solve
     _lu: object = None
     _lu_last_step: object = None  # LU of the last Newton step's matrix (same ruptured set)
+    _ifm_sens: object = None  # cached (dp, ds) of the four perturbations (influence bush)
 
     # ---- integrals -------------------------------------------------------------------------
     def _integrate(self, field: np.ndarray) -> np.ndarray:
@@ -104,10 +110,44 @@ class FilmState:
         """
         pr = self.problem
         nt, rows, nu = pr.grid.n_theta, pr.grid.rows, pr.grid.unknown_rows
-        sol = -self._solve_linear(np.column_stack([self.ge, self.gv]), approximate)
+        if pr.influence is not None:
+            sol = self._ifm_sensitivities()[0]
+            if sol.shape[1] == 2:  # only the position columns (force Jacobian): no velocities
+                sol = np.column_stack([sol, np.zeros_like(sol)])
+        else:
+            sol = -self._solve_linear(np.column_stack([self.ge, self.gv]), approximate)
         out = np.zeros((4, nt, rows))
         out[:, :, 1:1 + nu] = sol.T.reshape(4, nt, nu)
         return out[:2], out[2:]
+
+    def _ifm_sensitivities(self, positions_only: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """(dp, ds) of the perturbations (e_ξ, e_κ, v_ξ, v_κ), influence bush (cached).
+
+        ``positions_only``: the two position columns, to a looser tolerance (the Newton search
+        on the journal position needs a Jacobian, not a coefficient).
+        """
+        need = 2 if positions_only else 4
+        if self._ifm_sens is None or self._ifm_sens[0].shape[1] < need:
+            from .film_ifm import JACOBIAN_RTOL, SENSITIVITY_RTOL, two_block_solve
+
+            pr = self.problem
+            g = pr.grid
+            if self._lu is None:
+                self._lu = spla.splu(self.jac, permc_spec="MMD_AT_PLUS_A")
+            dn = self.dpc * self.factor
+            r_psi = np.zeros((g.n_theta * g.rows, 4))
+            for j, n in enumerate((g.cos, g.sin)):
+                r_psi[:, j] = pr.nonlocal_deformation(dn * n[:, None]).ravel()
+            rtol = JACOBIAN_RTOL if positions_only else SENSITIVITY_RTOL
+            dp, ds, _, ok = two_block_solve(pr, self._lu, self.jh, self.factor, self.dpc,
+                                            self.cavitated,
+                                            np.column_stack([self.ge, self.gv])[:, :need],
+                                            r_psi[:, :need], rtol)
+            if not ok:
+                raise ReynoldsConvergenceError("linearised influence-bush film (GMRES)",
+                                               GMRES_MAXITER_REPORT, SENSITIVITY_RTOL, self.solution())
+            self._ifm_sens = (dp, ds)
+        return self._ifm_sens
 
     def coefficients(self) -> tuple[np.ndarray, np.ndarray]:
         """Film stiffness k_ij = −∂F_i/∂e_j [N/m] and damping b_ij = −∂F_i/∂v_j [N·s/m]."""
@@ -124,10 +164,15 @@ class FilmState:
         ruptured set) instead of a new one. The coefficients always use the exact matrix.
         """
         pr = self.problem
+        if pr.influence is not None:
+            self._ifm_sensitivities(positions_only=True)
         dpe, _ = self.sensitivities(approximate=True)
+        nt, rows = pr.grid.n_theta, pr.grid.rows
+        ds = (self._ifm_sensitivities(positions_only=True)[1][:, :2].T.reshape(2, nt, rows)
+              if pr.influence is not None else np.zeros((2, nt, rows)))
         cols = []
         for j, n in enumerate((pr.grid.cos, pr.grid.sin)):
-            dh = self.factor * (-n[:, None] + pr.alpha * dpe[j])
+            dh = self.factor * (-n[:, None] + pr.alpha * dpe[j] + ds[j])
             cols.append(self._integrate(dpe[j]) + self._integrate(self.dpc * dh))
         return np.column_stack(cols)
 
@@ -191,7 +236,16 @@ class FilmProblem:
         self.bearing = bearing
         self.grid: FilmGrid = make_grid(bearing)
         self.table: ContactTable = build_contact_table(bearing)
-        self.alpha = bearing.bush.compliance
+        self.influence: InfluenceOperator | None = None
+        if bearing.bush.deformation == "ifm":
+            b, geo = bearing.bush, bearing.geometry
+            self.influence = influence_operator(b.modulus, b.poisson, b.thickness, geo.radius,
+                                                geo.length, bearing.grid.n_theta,
+                                                bearing.grid.n_axial, self.grid.mirror)
+            # the self coefficient is the local part, solved node by node with the contact
+            self.alpha = self.influence.self_coefficient
+        else:
+            self.alpha = bearing.bush.compliance
         self.rough = not bearing.surface.smooth
         C = bearing.geometry.clearance
         sigma = bearing.surface.roughness
@@ -231,24 +285,37 @@ class FilmProblem:
         data = J[self._valid][self._order]
         return sp.csc_matrix((data, self._indices, self._indptr), shape=(self._n, self._n))
 
-    def _evaluate(self, p, hr, u_half, vel):
+    def _assemble(self, p, h, dhdp, factor, u_half, vel):
+        """The Reynolds kernel at film h with local film sensitivity ``dhdp`` = ∂h/∂p [m/Pa]."""
         from ._film_jit import assemble
 
         g = self.grid
-        h, pc, dpc, worst = local_film(self.table, hr, p, self.alpha, self.htol)
-        factor = 1.0 / (1.0 - self.alpha * dpc)
-        R, diag, J, Ge, Gv, src = assemble(
-            p, h, self.alpha * factor, -g.cos[:, None] * factor, -g.sin[:, None] * factor,
+        return assemble(
+            p, h, dhdp, -g.cos[:, None] * factor, -g.sin[:, None] * factor,
             g.cos, g.sin, float(vel[0]), float(vel[1]), g.dx, g.dy, u_half,
             1.0 / (12.0 * self.bearing.lubricant.viscosity), self.sigma, self.h_floor,
             self.rough, g.mirror, g.face_weight)
+
+    def nonlocal_deformation(self, q: np.ndarray) -> np.ndarray:
+        """(A − α I) q: the non-local part of the influence-bush deformation [m]."""
+        return self.influence.apply(q) - self.alpha * q
+
+    def _local(self, hr, p):
+        return local_film(self.table, hr, p, self.alpha, self.htol)
+
+    def _evaluate(self, p, hr, u_half, vel):
+        g = self.grid
+        h, pc, dpc, worst = local_film(self.table, hr, p, self.alpha, self.htol)
+        factor = 1.0 / (1.0 - self.alpha * dpc)
+        R, diag, J, Ge, Gv, src = self._assemble(p, h, self.alpha * factor, factor, u_half, vel)
         pu = p[:, 1:1 + g.unknown_rows]
         cav = diag * pu <= R
         phi = np.where(cav, diag * pu, R)
         return h, pc, dpc, factor, R, diag, J, Ge, Gv, src, cav, phi, worst
 
     def solve(self, position, speed: float, velocity=(0.0, 0.0), p0: np.ndarray | None = None,
-              tol: float | None = None, max_iterations: int | None = None) -> FilmState:
+              tol: float | None = None, max_iterations: int | None = None,
+              s0: np.ndarray | None = None) -> FilmState:
         """Solve the film at one journal position, speed and velocity.
 
         Parameters
@@ -261,6 +328,8 @@ class FilmProblem:
             Journal centre velocity (v_ξ, v_κ) [m/s] (squeeze film).
         p0 : ndarray (n_theta, rows), optional
             Starting pressure (warm start) [Pa].
+        s0 : ndarray (n_theta, rows), optional
+            Starting non-local deformation (influence bush; default: from ``p0``) [m].
         tol : float, optional
             Relative complementarity residual (default ``bearing.tolerances.reynolds``).
         max_iterations : int, optional
@@ -276,6 +345,10 @@ class FilmProblem:
             raise InputError("position/velocity/speed", (e.tolist(), vel.tolist(), speed), "finite numbers")
         tol = self.bearing.tolerances.reynolds if tol is None else tol
         maxit = self.bearing.tolerances.max_reynolds_iterations if max_iterations is None else max_iterations
+        if self.influence is not None:
+            from .film_ifm import solve_ifm
+
+            return solve_ifm(self, e, speed, vel, p0, s0, tol, maxit)
         g = self.grid
         nt, nu = g.n_theta, g.unknown_rows
         hr = self.rigid_film(e)

@@ -1,0 +1,243 @@
+"""Film solve with the influence-coefficient bush (``bush.deformation = "ifm"``).
+
+The bonded-layer deformation couples every node to every other (:mod:`solver.deformation`):
+u = A q with q = p_h + p_c. The influence matrix is split into the self coefficient α (the
+displacement of a node under its own cell's pressure) and the rest, ``N = A − α I``:
+
+    h = h_r + s + α (p + p_c(h))        solved node by node (the Winkler kernel, α = self part)
+    s = N (p + p_c(h))                  the non-local part, an unknown of its own
+
+so the film and contact nonlinearity stays local and exact, and the unknowns are the film
+pressure p on the unknown nodes and the non-local shift s on every stored node. Newton's method
+on (p, s) with the Swift–Stieber complementarity of :mod:`solver.reynolds`:
+
+    [ L    B      ] [δp]     [Φ]        L = ∂Φ/∂p  (the sparse five-point Jacobian, ruptured rows held)
+    [−N f  I − N D] [δs] = − [Ψ]        B = ∂Φ/∂h · f,  f = 1/(1 − α dp_c/dh),  D = f dp_c/dh
+
+with Ψ = s − N q. δp is eliminated with the sparse LU of L (the matrix of the Winkler solve),
+leaving a dense but well-conditioned system in δs that GMRES solves with one LU solve and one
+FFT product per iteration (no dense factorisation):
+
+    δs + N f (P L⁻¹ B δs − (dp_c/dh) δs) = −Ψ − N f P L⁻¹ Φ
+
+(P puts the unknown-node pressures on the stored rows, zero on the end rows). The linearised
+film coefficients use the same two-block solve with the perturbation right-hand sides.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+__all__ = ["GMRES_RTOL", "JACOBIAN_RTOL", "SENSITIVITY_RTOL", "h_stencil", "solve_ifm",
+           "two_block_solve"]
+
+logger = logging.getLogger(__name__)
+
+# Inexact Newton (Eisenstat–Walker style forcing): each step's linear system is solved to
+# min(GMRES_RTOL_MAX, res) relative, never tighter than GMRES_RTOL: loose far from the solution,
+# tight enough near it that the outer iteration keeps converging superlinearly.
+GMRES_RTOL = 1e-10
+GMRES_RTOL_MAX = 1e-2
+# The coefficient solves: far inside the 2 % that separates the linearised coefficients from
+# finite differences.
+SENSITIVITY_RTOL = 1e-8
+# The force Jacobian of the journal-position Newton search: it sets only the outer convergence rate.
+JACOBIAN_RTOL = 1e-5
+GMRES_MAXITER = 400
+MIN_STEP = 1.0 / 64.0
+MERIT_GROWTH = 10.0
+MAX_FILM_CHANGE = 0.5  # as in solver.reynolds: largest change of the film per step, × local film
+
+
+def h_stencil(problem, p, h, factor, u_half, vel) -> np.ndarray:
+    """∂R/∂h on the five-point stencil (self, E, W, N, S) of every unknown node [m/(Pa·s)/m].
+
+    Two kernel calls, with ∂h/∂p = 1 and = 0: the kernel's Jacobian entries are affine in the
+    local ∂h/∂p of each stencil node, so their difference is ∂R/∂h. It includes the entries on
+    the end rows, which the pressure pattern drops (p = 0 there) but the deformation moves.
+    """
+    one = np.ones_like(h)
+    J1 = problem._assemble(p, h, one, factor, u_half, vel)[2]
+    J0 = problem._assemble(p, h, 0.0 * one, factor, u_half, vel)[2]
+    return J1 - J0
+
+
+def _stencil_apply(problem, jh: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """(∂R/∂h) x for a field x on the stored rows (n_theta, rows) → (n_theta, nu)."""
+    g = problem.grid
+    nu = g.unknown_rows
+    u = slice(1, 1 + nu)
+    out = jh[..., 0] * x[:, u]
+    out += jh[..., 1] * np.roll(x, -1, axis=0)[:, u]
+    out += jh[..., 2] * np.roll(x, 1, axis=0)[:, u]
+    north = x[:, 2:2 + nu]
+    if north.shape[1] < nu:  # mirrored grid: the mid-plane row has no north slot (folded into S)
+        north = np.pad(north, ((0, 0), (0, nu - north.shape[1])))
+    out += jh[..., 3] * north
+    out += jh[..., 4] * x[:, 0:nu]
+    return out
+
+
+def two_block_solve(problem, lu, jh, factor, dpc, cav, r_phi, r_psi, rtol):
+    """Solve the (δp, δs) Newton system for right-hand sides −(Φ, Ψ) (module docstring).
+
+    Parameters
+    ----------
+    lu : SuperLU
+        Factorisation of L (ruptured rows held).
+    jh : ndarray (n_theta, nu, 5)
+        ∂R/∂h stencil; ruptured rows are ignored here.
+    factor, dpc : ndarray (n_theta, rows)
+        f and dp_c/dh at the current film.
+    cav : ndarray (n_theta, nu) of bool
+        Ruptured set.
+    r_phi : ndarray (n_theta·nu, k)
+    r_psi : ndarray (n_theta·rows, k)
+    rtol : float
+        GMRES relative tolerance.
+
+    Returns
+    -------
+    dp : ndarray (n_theta·nu, k)
+    ds : ndarray (n_theta·rows, k)
+    gmres_iterations : int
+    converged : bool
+    """
+    g = problem.grid
+    nt, rows, nu = g.n_theta, g.rows, g.unknown_rows
+    nonlocal_ = problem.nonlocal_deformation
+    keep = ~cav
+
+    def apply_b(x_flat):
+        x = x_flat.reshape(nt, rows)
+        return (np.where(keep, _stencil_apply(problem, jh, factor * x), 0.0)).ravel()
+
+    def prolong(v_flat):
+        out = np.zeros((nt, rows))
+        out[:, 1:1 + nu] = v_flat.reshape(nt, nu)
+        return out
+
+    def schur(x_flat):
+        x = x_flat.reshape(nt, rows)
+        y = prolong(lu.solve(apply_b(x_flat))) - dpc * x
+        return (x + nonlocal_(factor * y)).ravel()
+
+    op = spla.LinearOperator((nt * rows, nt * rows), matvec=schur, dtype=float)
+    k = r_phi.shape[1]
+    dp = np.empty_like(r_phi)
+    ds = np.empty_like(r_psi)
+    total = 0
+    ok = True
+    for c in range(k):
+        lphi = lu.solve(r_phi[:, c])
+        rhs = -r_psi[:, c] - nonlocal_(factor * prolong(lphi)).ravel()
+        counter = [0]
+
+        def cb(_x, counter=counter):
+            counter[0] += 1
+
+        bnorm = float(np.linalg.norm(rhs))
+        if bnorm == 0.0:
+            x = np.zeros_like(rhs)
+            info = 0
+        else:
+            x, info = spla.gmres(op, rhs, rtol=rtol, atol=0.0, restart=60, maxiter=GMRES_MAXITER,
+                                 callback=cb, callback_type="pr_norm")
+        total += counter[0]
+        ok = ok and info == 0
+        ds[:, c] = x
+        dp[:, c] = -(lphi + lu.solve(apply_b(x)))
+    return dp, ds, total, ok
+
+
+def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
+    """Newton–Krylov film solve with the influence-coefficient bush; returns a FilmState."""
+    from ._contact_jit import MAX_LOCAL_ITERATIONS
+    from .reynolds import FilmState, _hold_ruptured
+
+    g = problem.grid
+    nt, nu, rows = g.n_theta, g.unknown_rows, g.rows
+    hr = problem.rigid_film(e)
+    u_half = 0.5 * speed * problem.bearing.geometry.radius
+    alpha = problem.alpha
+    hs = problem.sigma  # length scale of the deformation residual
+    p = np.zeros((nt, rows))
+    if p0 is not None:
+        p[:, 1:1 + nu] = np.asarray(p0)[:, 1:1 + nu]
+    if s0 is not None:
+        s = np.array(s0, dtype=float)
+    elif p0 is not None:  # consistent with the warm pressure (one Picard pass)
+        h, pc, _, _ = problem._local(hr, p)
+        s = problem.nonlocal_deformation(p + pc)
+    else:
+        s = np.zeros((nt, rows))
+    p_prev = s_prev = dp = ds = None
+    step = 1.0
+    merit_prev = math.inf
+    it = 0
+    gm_total = 0
+    lu = None
+    while True:
+        ev = problem._evaluate(p, hr + s, u_half, vel)
+        h, pc, dpc, factor, _, diag, J, Ge, Gv, src, cav, phi, worst = ev
+        psi = s - problem.nonlocal_deformation(p + pc)
+        scale = float(src.max())
+        res_phi = float(np.abs(phi).max()) / scale if scale > 0.0 else (math.inf if np.any(p) else 0.0)
+        res_psi = float(np.abs(psi).max()) / hs
+        res = max(res_phi, res_psi)
+        merit = (float(np.linalg.norm(phi)) / scale if scale > 0 else 0.0) + float(np.linalg.norm(psi)) / hs
+        logger.debug("  ifm it %d: res_phi %.3g res_psi %.3g merit %.3g step %.3g cav %d", it, res_phi,
+                     res_psi, merit, step, int(np.count_nonzero(cav)))
+        if res <= tol or it >= maxit:
+            break
+        if p_prev is not None and merit > MERIT_GROWTH * merit_prev and step > MIN_STEP:
+            step *= 0.5
+            p = p_prev + step * dp
+            s = s_prev + step * ds
+            it += 1
+            continue
+        jh = h_stencil(problem, p, h, factor, u_half, vel)
+        _hold_ruptured(cav, diag, J, Ge, Gv)
+        if scale == 0.0:
+            p[:] = 0.0
+            s = problem.nonlocal_deformation(pc)
+            it += 1
+            continue
+        try:
+            lu = spla.splu(problem._csc(J), permc_spec="MMD_AT_PLUS_A")
+        except RuntimeError:
+            break
+        dpu, dsf, gm, _ = two_block_solve(problem, lu, jh, factor, dpc, cav, phi.reshape(-1, 1),
+                                         psi.reshape(-1, 1),
+                                         max(GMRES_RTOL, min(GMRES_RTOL_MAX, 0.1 * res)))
+        gm_total += gm
+        if not (np.all(np.isfinite(dpu)) and np.all(np.isfinite(dsf))):
+            break
+        dp = np.zeros_like(p)
+        dp[:, 1:1 + nu] = dpu.reshape(nt, nu)
+        ds = dsf.reshape(nt, rows)
+        step = 1.0
+        dh = np.abs(factor * (alpha * dp + ds))
+        room = MAX_FILM_CHANGE * np.maximum(h, problem.h_floor)
+        worst_ratio = float(np.max(dh / room))
+        if worst_ratio > 1.0:
+            step = 1.0 / worst_ratio
+        p_prev, s_prev, merit_prev = p, s, merit
+        p = p + step * dp
+        s = s + step * ds
+        it += 1
+    jh = h_stencil(problem, p, h, factor, u_half, vel)
+    _hold_ruptured(cav, diag, J, Ge, Gv)
+    success = bool(res <= tol and worst <= MAX_LOCAL_ITERATIONS)
+    p_out = np.where(np.pad(cav, ((0, 0), (1, rows - 1 - nu))), 0.0, p)
+    logger.debug("ifm film: %d Newton, %d GMRES iterations, residual %.3g", it, gm_total, res)
+    return FilmState(
+        problem=problem, position=e, speed=float(speed), velocity=vel, p=p_out, h=h, pc=pc,
+        dpc=dpc, factor=factor, jac=problem._csc(J), ge=Ge.reshape(nt * nu, 2),
+        gv=Gv.reshape(nt * nu, 2), cavitated=cav, iterations=it, residual=res, success=success,
+        shift=s, jh=jh, krylov_iterations=gm_total,
+    )
