@@ -21,6 +21,8 @@ from .replay import (
 )
 from .runner import FmuRunner
 
+logger = logging.getLogger(__name__)
+
 __all__ = ["DEFAULT_PARAMS", "load_dbc", "monitor_bus", "open_bus", "parse_bus", "prepare", "replay_log"]
 
 #: FMU parameters the bridge sets unless given: hold the operating point while W and n stay within
@@ -192,27 +194,65 @@ def _check_decoded(rep: Replayer, log, decoder: FrameDecoder) -> None:
 def monitor_bus(bus, dbc, fmu: str | Path, maps: Sequence[str] | None = None, params: dict | None = None,
                 settings: ReplaySettings | None = None, publish=None, stop: threading.Event | None = None,
                 duration: float | None = None, on_step: Callable[[Replayer], None] | None = None,
-                dbc_strict: bool = True) -> ReplayResult:
+                dbc_strict: bool = True, warn_after: float = 5.0,
+                status: Callable[[Replayer], None] | None = None, status_every: float = 0.5
+                ) -> ReplayResult:
     """Listen to a live bus until ``stop`` is set, ``duration`` (wall s) passes, or Ctrl-C.
 
-    The results are flushed in every case (a KeyboardInterrupt ends the loop cleanly).
+    The results are flushed in every case (a KeyboardInterrupt ends the loop cleanly), and the
+    FMU is closed on every path.
+
+    Parameters
+    ----------
+    bus : python-can bus
+        ``virtual`` buses reach only buses of the same process; across processes on one machine
+        use ``udp_multicast`` (every group shares the port).
+    publish : python-can bus, optional
+        Result frames (``BearingStatus``) are sent on it. Frames of the result message received
+        on ``bus`` are never inputs: they are counted in ``result_frames_ignored``, not ``read``
+        (with ``udp_multicast`` every group on the port reaches every socket, our own included).
+    warn_after : float
+        Log a warning when no frame has come for this long [s] of wall time.
+    status : callable(Replayer), optional
+        Called at most every ``status_every`` [s] of wall time, with or without frames (live view).
+    on_step : callable(Replayer), optional
+        Called after every frame.
     """
     import time
 
     runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None, dbc_strict)
+    own = None if result is None else (result.frame_id, bool(result.is_extended_frame))
     try:
         rep = Replayer(decoder, runner, settings, publish.send if publish is not None else None, result)
-        end = None if duration is None else time.monotonic() + duration
+        start = last_frame = next_status = time.monotonic()
+        end = None if duration is None else start + duration
+        warned = False
         try:
             while not (stop is not None and stop.is_set()) and (end is None or time.monotonic() <= end):
                 msg = bus.recv(timeout=0.05)
+                now = time.monotonic()
+                if status is not None and now >= next_status:
+                    status(rep)
+                    next_status = now + status_every
                 if msg is None:
+                    if not warned and now - last_frame > warn_after:
+                        warned = True
+                        logger.warning("no frame received on the bus for %g s (a virtual bus is in-process "
+                                       "only: across processes on one machine use udp_multicast)", warn_after)
                     continue
+                if own is not None and (msg.arbitration_id, bool(msg.is_extended_id)) == own:
+                    rep.counts["result_frames_ignored"] += 1
+                    continue
+                last_frame, warned = now, False
                 rep.feed(msg)
                 if on_step is not None:
                     on_step(rep)
         except KeyboardInterrupt:
             pass
-        return rep.finish()
+        out = rep.finish()
+        if not out.counts["read"]:  # no bus time exists: the silence in wall time
+            out.not_watched = [{"start": 0.0, "end": time.monotonic() - start, "reason": "missing_input",
+                                "detail": "no frame received on the bus (wall time)"}]
+        return out
     finally:
         runner.close()  # on every path: a bus error, Ctrl-C, a failing callback

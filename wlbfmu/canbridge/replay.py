@@ -193,6 +193,7 @@ class ReplayResult:
             "not_watched_seconds": round(sum(iv["end"] - iv["start"] for iv in self.not_watched), 6),
             "watched_fully": self.watched_fully,
             "published": self.published,
+            "result_frames_ignored": c["result_frames_ignored"],
             "fmu_messages": self.messages[-20:],
             "wall_seconds": self.seconds,
             "units": {"unstable_intervals": "s", "alarms.t": "s", "lambda_max": "1/s", "gaps": "s",

@@ -17,8 +17,11 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
                     "writes the results.",
         epilog=EXIT_STATUS_TEXT,
     )
-    p.add_argument("--interface", required=True, help="python-can interface, e.g. socketcan, virtual")
-    p.add_argument("--channel", required=True, help="channel, e.g. can0, vcan0")
+    p.add_argument("--interface", required=True,
+                   help="python-can interface: socketcan (Linux), udp_multicast (across processes on one "
+                        "machine or a LAN), virtual (in-process only: another process never reaches it), ...")
+    p.add_argument("--channel", required=True,
+                   help="channel, e.g. can0, vcan0; for udp_multicast a multicast group such as 239.74.163.2")
     p.add_argument("--duration", type=float, metavar="S", help="stop after S seconds of wall time")
     p.set_defaults(run=run)
 
