@@ -118,8 +118,8 @@ CRIT_2025_REASON = (
     "320 x 81 is not converged there itself (rupture boundary of the linearised film, §3)"
 )
 LIFT_4050_REASON = (
-    "lift-off at 4050 N: 1266 r/min on 160 x 41, 1081 on 320 x 81, 1082 on 160 x 81: the "
-    "thinnest film sits at the bearing ends and needs 81 axial nodes (§3)"
+    "lift-off at 4050 N: 1266 / 1082 / 968 r/min on 160 x 41 / 81 / 161 (1081 on 320 x 81): the "
+    "thinnest film sits at the bearing ends, its contact in the first axial cell (§3)"
 )
 
 
