@@ -1,20 +1,20 @@
-"""The bearing FMU under fmpy: real-time factor, µs per doStep against a trivial FMU, build time.
+"""The bearing FMU under fmpy: time per step against the pythonfmu floor, per-instance cost, build.
 
 1. Build the FMU as ``wlbfmu build`` does (default bearing; table 500–8000 N × 10–2000 r/min,
    16 × 24 nodes, 2 workers): the table build time. ``--fmu PATH`` reuses a built FMU.
 2. ``fmpy.simulate_fmu`` of 10 s at a 1 ms communication step, excitation on, W = 2500 N,
-   n = 400 r/min: median wall time of 3 runs and the real-time factor, recording a co-simulation's
-   typical selection (ξ, v_ξ, a_ξ, λ_max: ``realtime_factor``) and recording all 36 outputs
-   (``realtime_factor_all_outputs``, where fmpy's own recorder takes most of the time).
-3. The overhead floor, measured in the same run: a trivial pythonfmu FMU (one input, one output,
-   y = 2x) built here, stepped the same way; and µs per doStep (set inputs, doStep, get outputs)
-   of both through ``FMU2Slave``.
+   n = 400 r/min: median wall time of 3 runs recording ξ (``floor_ratio`` = this over the floor)
+   and recording every output (``floor_ratio_all``; fmpy's recorder then reads 35 variables a step).
+3. The floor, measured in the same run: a trivial pythonfmu FMU (one input, one output, y = 2x)
+   built here, simulated the same way (it records its one output); µs per doStep (set inputs,
+   doStep, get outputs) of both through ``FMU2Slave``; and the per-instance cost, time and Python
+   memory kept per instantiate/free cycle over 1000 cycles, of both.
 
-Run from the repository root::
+Targets (the issue's): ``floor_ratio`` ≤ 2, ``floor_ratio_all`` ≤ 3. Run from the repository root::
 
     python benchmarks/bench_fmu.py [--fmu fmus/build/WlbfmuBearing.fmu]
 
-The last line is one JSON object with ``realtime_factor`` and the other figures.
+The last line is one JSON object with ``floor_ratio``, ``floor_ratio_all`` and the other figures.
 """
 
 from __future__ import annotations
@@ -32,7 +32,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 STOP_S, STEP_S = 10.0, 1e-3
-TARGET_RTF = 50.0
+TARGET_FLOOR_RATIO, TARGET_FLOOR_RATIO_ALL = 2.0, 3.0
+CYCLES = 1000
 TRIVIAL = '''
 from pythonfmu import Fmi2Causality, Fmi2Slave, Real
 from pythonfmu.enums import Fmi2Initial
@@ -85,6 +86,16 @@ def _us_per_step(fmu: Path, inputs: dict, outputs: list[str], steps: int = 5000)
     return us
 
 
+def _instances(fmu: Path) -> dict:
+    """Per instantiate/free cycle: seconds, and Python memory kept [bytes] (a child process)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_fmu_instances import CHILD
+
+    proc = subprocess.run([sys.executable, "-c", CHILD, str(fmu), str(CYCLES)], capture_output=True,
+                          text=True, check=True)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmu", type=Path, help="reuse this built FMU (skips the table build)")
@@ -108,28 +119,43 @@ def main() -> None:
     trivial = tmp / "BenchTrivial.fmu"
 
     start = {"W": 2500.0, "n": 400.0, "excitation_on": True}
-    selection = ["xi", "v_xi", "a_xi", "lambda_max"]
-    _simulate(fmu, start, selection)  # first run: extraction and imports
-    wall = statistics.median(_simulate(fmu, start, selection) for _ in range(3))
-    wall_all = statistics.median(_simulate(fmu, start) for _ in range(3))
-    trivial_wall = statistics.median(_simulate(trivial, {"x": 1.0}) for _ in range(3))
-    rtf, rtf_all, trivial_rtf = STOP_S / wall, STOP_S / wall_all, STOP_S / trivial_wall
+    _simulate(fmu, start, ["xi"])  # first runs: extraction and imports
+    _simulate(trivial, {"x": 1.0})
+    walls, walls_all, floors = [], [], []
+    for _ in range(3):  # interleaved, so that a change of machine load hits all three alike
+        walls.append(_simulate(fmu, start, ["xi"]))
+        walls_all.append(_simulate(fmu, start))
+        floors.append(_simulate(trivial, {"x": 1.0}))
+    wall, wall_all, floor = (statistics.median(w) for w in (walls, walls_all, floors))
+    ratio, ratio_all = wall / floor, wall_all / floor
     outputs = ["xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta", "a_xi", "a_kappa", "a_zeta",
                "lambda_max", "frequency", "eccentricity", "h_min", "contact_load", "k_c", "friction_torque"]
     us = _us_per_step(fmu, {"W": 2500.0, "n": 400.0}, outputs)
     trivial_us = _us_per_step(trivial, {"x": 1.0}, ["y"])
-    verdict = "met" if rtf >= TARGET_RTF else "NOT met"
-    print(f"simulate_fmu {STOP_S:g} s at {STEP_S * 1e3:g} ms, excitation on, "
-          f"recording {len(selection)} outputs: median {wall:.3f} s of 3 -> {rtf:.0f}x real time "
-          f"(target >= {TARGET_RTF:g}x: {verdict})")
-    print(f"  recording all outputs: median {wall_all:.3f} s -> {rtf_all:.0f}x real time")
-    print(f"trivial pythonfmu FMU, same run: {trivial_wall:.3f} s -> {trivial_rtf:.0f}x real time")
+    inst, trivial_inst = _instances(fmu), _instances(trivial)
+    met = "met" if ratio <= TARGET_FLOOR_RATIO else "NOT met"
+    met_all = "met" if ratio_all <= TARGET_FLOOR_RATIO_ALL else "NOT met"
+    print(f"simulate_fmu {STOP_S:g} s at {STEP_S * 1e3:g} ms, excitation on, median of 3: recording xi "
+          f"{wall:.3f} s = {ratio:.2f} x the floor (target <= {TARGET_FLOOR_RATIO:g}: {met}); recording all "
+          f"outputs {wall_all:.3f} s = {ratio_all:.2f} x (target <= {TARGET_FLOOR_RATIO_ALL:g}: {met_all})")
+    print(f"floor, same run: trivial pythonfmu FMU {floor:.3f} s ({STOP_S / floor:.0f} x real time); "
+          f"bearing recording xi {STOP_S / wall:.0f} x real time")
     print(f"FMU2Slave set+doStep+get: bearing {us:.1f} us/step (16 outputs), "
           f"trivial {trivial_us:.1f} us/step (1 output); ratio {us / trivial_us:.2f}")
-    print(json.dumps({"realtime_factor": round(rtf, 1), "wall_s": round(wall, 4), "target_rtf": TARGET_RTF,
-                      "recorded": selection, "realtime_factor_all_outputs": round(rtf_all, 1),
-                      "trivial_realtime_factor": round(trivial_rtf, 1), "us_per_step": round(us, 2),
-                      "trivial_us_per_step": round(trivial_us, 2), "build_s": build_s}))
+    print(f"instantiate+free, {CYCLES} cycles: bearing {inst['seconds'] * 1e3:.2f} ms and "
+          f"{inst['bytes_per_cycle'] / 1e3:.1f} kB kept per cycle, trivial "
+          f"{trivial_inst['seconds'] * 1e3:.2f} ms and {trivial_inst['bytes_per_cycle'] / 1e3:.1f} kB")
+    print(json.dumps({"floor_ratio": round(ratio, 2), "floor_ratio_all": round(ratio_all, 2),
+                      "target_floor_ratio": TARGET_FLOOR_RATIO,
+                      "target_floor_ratio_all": TARGET_FLOOR_RATIO_ALL,
+                      "wall_s": round(wall, 4), "wall_all_s": round(wall_all, 4), "floor_s": round(floor, 4),
+                      "realtime_factor": round(STOP_S / wall, 1), "us_per_step": round(us, 2),
+                      "trivial_us_per_step": round(trivial_us, 2),
+                      "instance_ms": round(inst["seconds"] * 1e3, 3),
+                      "instance_kept_bytes": round(inst["bytes_per_cycle"]),
+                      "trivial_instance_ms": round(trivial_inst["seconds"] * 1e3, 3),
+                      "trivial_instance_kept_bytes": round(trivial_inst["bytes_per_cycle"]),
+                      "build_s": build_s}))
 
 
 if __name__ == "__main__":

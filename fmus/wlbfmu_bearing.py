@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import operator
 from pathlib import Path
 
 import numpy as np
@@ -44,7 +45,12 @@ _ZERO = {"Real": 0.0, "Integer": 0, "Boolean": False}
 CHECKED = iface.checked()
 #: The Real outputs, in value-reference order: 9 of the motion, q, then the algebraic ones.
 REAL_OUTPUTS = iface.outputs("Real")
+#: The checked parameters of an instance as one tuple (compared at every step).
+_PARAMETERS = operator.attrgetter(*(name for name, _, _ in CHECKED[2:]))
+assert REAL_OUTPUTS[:10] == ("xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta", "a_xi", "a_kappa", "a_zeta",
+                            "q"), "the interface and the slave disagree on the motion outputs"
 assert REAL_OUTPUTS[10:] == rt.ALGEBRAIC, "the interface and the runtime disagree on the outputs"
+ALGEBRAIC_OUTPUTS = rt.ALGEBRAIC
 
 
 class WlbfmuBearing(Fmi2Slave):
@@ -65,11 +71,12 @@ class WlbfmuBearing(Fmi2Slave):
         self._warned_range = False
         self._warned_saturation = False
         self._checked = None
-        self._real_getters = None
         self._real_setters = None
         self._mode = "instantiated"  # FMI 2.0 CS: instantiated, initialization, step
         self._dirty = False  # an input or parameter changed since the outputs were computed
         self._logged = set()  # (call, value reference) of wrong calls already logged
+        self._shown = None  # the operating point whose algebraic outputs are set
+        self._readers = {}  # {(type, value references): attrgetter} of the selections read
         table = Path(self.resources or ".") / TABLE_FILE
         if table.is_file():  # read-only: at build time the resources folder is pythonfmu's temp copy
             key = (str(table.resolve()), table.stat().st_mtime_ns)
@@ -95,7 +102,7 @@ class WlbfmuBearing(Fmi2Slave):
         if not (isinstance(w, float | int) and isinstance(n, float | int) and 0.0 <= w <= 1e8
                 and 0.0 <= n <= 1e6):  # also False for NaN
             return self._check_values()
-        key = tuple(getattr(self, name) for name, _, _ in CHECKED[2:])
+        key = _PARAMETERS(self)
         if key == self._checked:
             return ""  # unchanged since the last good check
         problem = self._check_values()
@@ -117,20 +124,26 @@ class WlbfmuBearing(Fmi2Slave):
                                      float(self.k_s), float(self.delta), float(self.mu_c),
                                      self.update_tolerance, hold)
 
-    def _update_outputs(self, q: float, hold: bool = True) -> bool:
+    def _update_outputs(self, q: float, hold: bool = True, op=None, motion=None) -> bool:
         """Set every output from the state and the operating point; False (nothing set) if any
         value would be non-finite. ``hold=False``: at the current inputs without making them the
         held operating point (a read must not change the next step)."""
-        r = self._runtime
-        op = self._prepare(hold)
-        motion = r.outputs(q, op)
-        if not (op.finite and math.isfinite(q) and all(math.isfinite(x) for x in motion)):
+        if op is None:
+            op = self._prepare(hold)
+        if motion is None:
+            motion = self._runtime.outputs(q, op)
+        if not (op.finite and math.isfinite(q + sum(motion))):  # NaN and ±inf propagate into the sum
             return False
-        for name, x in zip(REAL_OUTPUTS, (*motion, q, *op.algebraic), strict=True):
-            setattr(self, name, x)
-        self.stable = op.lambda_max <= 0.0
-        self.regime = op.regime
-        self.out_of_range = op.state.clamped
+        (self.xi, self.kappa, self.zeta, self.v_xi, self.v_kappa, self.v_zeta, self.a_xi, self.a_kappa,
+         self.a_zeta) = motion
+        self.q = q
+        if op is not self._shown:  # the algebraic outputs change with the operating point only
+            for name, x in zip(ALGEBRAIC_OUTPUTS, op.algebraic, strict=True):
+                setattr(self, name, x)
+            self.stable = op.lambda_max <= 0.0
+            self.regime = op.regime
+            self.out_of_range = op.state.clamped
+            self._shown = op
         return True
 
     def _refresh(self) -> None:
@@ -166,11 +179,12 @@ class WlbfmuBearing(Fmi2Slave):
         if problem:
             self.log(f"t = {current_time:g} s: {problem}; step refused, state kept", Fmi2Status.error)
             return False
+        if current_time + step_size == current_time:
+            return True  # the step does not move time: nothing changes
         r = self._runtime
         z0 = r.z.copy()
         try:
-            with np.errstate(all="ignore"):  # a non-finite result is caught below, not warned
-                done = self._advance(current_time, step_size)
+            done = self._advance(current_time, step_size)
         except Exception as exc:  # noqa: BLE001 - the FMI boundary: a raise here is fmi2Fatal
             done = f"{type(exc).__name__}: {exc}"
         if done is not True:
@@ -196,23 +210,19 @@ class WlbfmuBearing(Fmi2Slave):
         if scale:
             r.excitation_for(self.seed, self.excitation_period)
         limit = self.saturation_limit or r.table.meta["geometry"]["clearance"]
-        q, ratio = r.advance(current_time, step_size, scale, limit)
-        if not np.isfinite(r.z).all():
-            return "non-finite state"
-        saturated = self.saturated
-        if current_time + step_size != current_time:  # a step that does not move time keeps the flags
-            saturated = ratio > 1.0
-            if saturated and not self._warned_saturation:
-                self.log(f"t = {current_time:g} s: the linear vibration reached {limit:g} m (lambda_max = "
-                         f"{op.lambda_max:.4g} 1/s); motion scaled back, output 'saturated' set",
-                         Fmi2Status.warning)
-                self._warned_saturation = True
-            elif self._warned_saturation and ratio < 0.5 and op.lambda_max <= 0.0:
-                # the excursion is over (stable again and the motion has decayed): warn again next time;
-                # while unstable, an oscillation passes through zero without ending the excursion
-                self._warned_saturation = False
-        if not self._update_outputs(q):
-            return "non-finite output"
+        motion, q, ratio = r.step(current_time, step_size, scale, limit)
+        saturated = ratio > 1.0
+        if saturated and not self._warned_saturation:
+            self.log(f"t = {current_time:g} s: the linear vibration reached {limit:g} m (lambda_max = "
+                     f"{op.lambda_max:.4g} 1/s); motion scaled back, output 'saturated' set",
+                     Fmi2Status.warning)
+            self._warned_saturation = True
+        elif self._warned_saturation and ratio < 0.5 and op.lambda_max <= 0.0:
+            # the excursion is over (stable again and the motion has decayed): warn again next time;
+            # while unstable, an oscillation passes through zero without ending the excursion
+            self._warned_saturation = False
+        if not self._update_outputs(q, op=op, motion=motion):
+            return "non-finite state or output"
         self.saturated = saturated
         return True
 
@@ -244,23 +254,37 @@ class WlbfmuBearing(Fmi2Slave):
                 out.append(default)
         return out
 
+    def _reader(self, vrs, kind):
+        """A cached getter of the selection ``vrs`` when all of it is of ``kind`` (else None)."""
+        key = (kind, tuple(vrs))
+        read = self._readers.get(key)
+        if read is None:
+            if not all(isinstance(self.vars.get(vr), kind) for vr in key[1]):
+                return None
+            names = [self.vars[vr].name for vr in key[1]]
+            if len(self._readers) > 64:
+                self._readers.clear()
+            get = operator.attrgetter(*names)
+            read = self._readers[key] = (lambda o: [get(o)]) if len(names) == 1 else get
+        return read
+
     def get_real(self, vrs):
         if self._dirty:
             self._refresh()
-        getters = self._real_getters
-        if getters is None:
-            getters = {vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real)}
-            self._real_getters = getters
-        try:
-            return [float(getters[vr]()) for vr in vrs]
-        except KeyError:  # not a Real, or unknown: the checked path
-            return self._get("getReal", Real, float, 0.0, vrs)
+        read = self._reader(vrs, Real)
+        return list(read(self)) if read else self._get("getReal", Real, float, 0.0, vrs)
 
     def get_integer(self, vrs):
-        return self._get("getInteger", Integer, int, 0, vrs)
+        if self._dirty:
+            self._refresh()
+        read = self._reader(vrs, Integer)
+        return list(read(self)) if read else self._get("getInteger", Integer, int, 0, vrs)
 
     def get_boolean(self, vrs):
-        return self._get("getBoolean", Boolean, bool, False, vrs)
+        if self._dirty:
+            self._refresh()
+        read = self._reader(vrs, Boolean)
+        return list(read(self)) if read else self._get("getBoolean", Boolean, bool, False, vrs)
 
     def get_string(self, vrs):
         return self._get("getString", String, str, "", vrs)
@@ -327,6 +351,7 @@ class WlbfmuBearing(Fmi2Slave):
         super()._set_fmu_state(state)
         self._real_setters = None
         self._checked = None
+        self._shown = None
         if z is not None and self._runtime is not None:
             self._runtime.z = np.array(z, dtype=float)
             self._runtime.hold(held)

@@ -534,7 +534,12 @@ class BearingRuntime:
         """
         exc = self.excitation
         n = exc.n
-        k, r = divmod(m, n) if m > n else (0, m)
+        if m <= n:  # the usual step: one cached product
+            P, G = self._propagator(m / exc.rate, m)
+            u = exc.samples(first, m + 1)
+            self.z = P @ self.z + (G @ u) * q_scale
+            return float(u[-1]) * q_scale
+        k, r = divmod(m, n)
         if k:
             P, G = self._propagator(n / exc.rate, n)
             c = G @ (q_scale * exc.samples(first, n + 1))
@@ -609,6 +614,13 @@ class BearingRuntime:
             return self._q_now(t, q_scale), self.peak(bound)
         lam = self._op.lambda_max
         chunks = max(1, math.ceil(min(lam * H / CHUNK_GROWTH, 1e15))) if lam > 0.0 else 1
+        if chunks == 1 and H <= SEGMENT_MAX:  # the usual step (no overflow possible: not warned about)
+            q = self._advance_exact(t, H, q_scale)
+            return q, self.saturate(bound)
+        with np.errstate(all="ignore"):  # a non-finite result is the caller's to refuse
+            return self._advance_chunks(t, H, q_scale, bound, chunks)
+
+    def _advance_chunks(self, t, H, q_scale, bound, chunks):
         if chunks == 1:
             q = self._advance_exact(t, H, q_scale)
             return q, self.saturate(bound)
@@ -623,6 +635,44 @@ class BearingRuntime:
             q = self._advance_exact(t0, t1 - t0, q_scale)
             peak = max(peak, self.saturate(bound))
         return q, peak
+
+    def step(self, t: float, H: float, q_scale: float, bound: float) -> tuple[list[float], float, float]:
+        """:meth:`advance` then :meth:`outputs`: (x, v, a of ξ, κ, ζ as 9 floats, q, peak).
+
+        The usual co-simulation step (excitation on, both ends on the sample grid, at most one
+        record period, no chunking) is one fused product: the rows [I; acc] of the outputs are
+        multiplied into the step's propagator once per operating point, so the state and the
+        accelerations come out of ``P₉ z + G₉ u`` (the state rows bit-equal to ``P z + G u``).
+        """
+        exc = self.excitation
+        op = self._op
+        if exc is not None and q_scale != 0.0 and 0.0 < H <= SEGMENT_MAX and (
+                op.lambda_max <= 0.0 or op.lambda_max * H <= CHUNK_GROWTH):
+            a, b = t * exc.rate, (t + H) * exc.rate
+            ra, rb = round(a), round(b)
+            m = rb - ra
+            if abs(a - ra) < GRID_SNAP and abs(b - rb) < GRID_SNAP and 0 < m <= exc.n:
+                P9, G9 = self._cache(("fused", m), lambda: self._make_fused(m))
+                u = exc.samples(ra, m + 1)
+                y = P9 @ self.z + (G9 @ u) * q_scale
+                self.z = y[:6].copy()
+                q = float(u[-1]) * q_scale
+                x0, x1, x2 = y[:3].tolist()
+                peak = max(abs(x0), abs(x1), abs(x2)) / bound
+                if peak <= 1.0:
+                    return y.tolist(), q, peak
+                self.saturate(bound)
+                return self.outputs(q), q, peak
+        q, peak = self.advance(t, H, q_scale, bound)
+        return self.outputs(q), q, peak
+
+    def _make_fused(self, m: int):
+        P, G = self._propagator(m / self.excitation.rate, m)
+        op = self._op
+        out = np.vstack([np.eye(6), op.acc])  # (9, 6): z and the accelerations
+        G9 = out @ G
+        G9[6:, -1] += op.acc_q  # + acc_q q with q = u_m
+        return out @ P, G9
 
     def _q_now(self, t: float, q_scale: float) -> float:
         if self.excitation is None or q_scale == 0.0:
