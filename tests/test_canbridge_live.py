@@ -27,7 +27,7 @@ SENDER = textwrap.dedent(f"""
     import can, cantools
     db = cantools.database.load_file({str(DBC)!r})
     bus = can.Bus(interface="udp_multicast", channel=sys.argv[1], port={PORT})
-    time.sleep(0.5)  # the monitor has joined the group before this process was started
+    time.sleep(0.5)  # the monitor is in its receive loop already; the group is joined
     for k in range({FRAMES}):
         t = time.time()
         for name, values in (("ShaftSpeed", {{"Speed": 120.0, "Direction": 0}}),
@@ -48,15 +48,23 @@ def _udp(group):
 
 
 def _monitor_from_a_second_process(fmu, publish_group):
+    """The sender starts once the monitor is in its receive loop (its first status call): frames
+    sent while the FMU loads would pile up in the socket's receive buffer and overflow it."""
     listen, out = _udp(GROUP_IN), _udp(publish_group)
-    sender = subprocess.Popen([sys.executable, "-c", SENDER, GROUP_IN], cwd=ROOT)
+    box = {}
+
+    def start_sender(_rep):
+        if "sender" not in box:
+            box["sender"] = subprocess.Popen([sys.executable, "-c", SENDER, GROUP_IN], cwd=ROOT)
+
     try:
-        result = monitor_bus(listen, DBC, fmu, MAPS, publish=out, duration=4.0)
+        result = monitor_bus(listen, DBC, fmu, MAPS, publish=out, duration=6.0, status=start_sender)
     finally:
-        sender.wait(timeout=30)
+        if "sender" in box:
+            box["sender"].wait(timeout=30)
         listen.shutdown()
         out.shutdown()
-    assert sender.returncode == 0
+    assert box["sender"].returncode == 0
     return result
 
 
@@ -87,3 +95,107 @@ def test_a_silent_bus_is_warned_about(bearing_fmu, caplog):
     (iv,) = r.not_watched
     assert iv["reason"] == "missing_input"
     assert iv["end"] - iv["start"] == pytest.approx(0.8, abs=0.3)  # wall time, no bus time exists
+
+
+# --- the live view ---------------------------------------------------------------------------------
+
+#: The CLI's udp_multicast uses python-can's default port; a group of this test's own.
+LIVE_GROUP = "239.74.163.31"
+LIVE_SENDER = textwrap.dedent(f"""
+    import sys, time
+    import can, cantools
+    db = cantools.database.load_file({str(DBC)!r})
+    bus = can.Bus(interface="udp_multicast", channel=sys.argv[1])
+    for k in range(300):  # 3 s at 100 Hz: 40 r/min (unstable at 5 kN), then 150 r/min (stable)
+        t = time.time()
+        for name, values in (("ShaftSpeed", {{"Speed": 40.0 if k < 150 else 150.0, "Direction": 0}}),
+                             ("BearingLoad", {{"LoadingPressure": 0.2, "LoadCmd": 5000}})):
+            m = db.get_message_by_name(name)
+            bus.send(can.Message(timestamp=t, arbitration_id=m.frame_id, data=m.encode(values),
+                                 is_extended_id=False))
+        time.sleep(0.01)
+    bus.shutdown()
+""")
+
+
+def test_monitor_shows_status_lines_while_it_runs(bearing_fmu):
+    """A non-TTY run: plain status lines on stderr every --status-every while the monitor runs,
+    and a line for each alarm event of the final summary."""
+    import json
+    import threading
+    import time
+
+    _udp(LIVE_GROUP).shutdown()  # skip early without multicast
+    cmd = [sys.executable, "-m", "wlbfmu", "monitor", "--interface", "udp_multicast", "--channel", LIVE_GROUP,
+           "--dbc", str(DBC), "--fmu", str(bearing_fmu), *(x for m in MAPS for x in ("--map", m)),
+           "--duration", "6", "--status-every", "0.5", "--json"]
+    mon = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines: list[tuple[float, str]] = []
+    first = threading.Event()
+
+    def read():
+        for line in mon.stderr:
+            lines.append((time.monotonic(), line.rstrip()))
+            if "lambda_max" in line:
+                first.set()
+
+    reader = threading.Thread(target=read)
+    reader.start()
+    try:
+        assert first.wait(120), lines  # the monitor is listening
+        sender = subprocess.run([sys.executable, "-c", LIVE_SENDER, LIVE_GROUP], cwd=ROOT, timeout=60)
+        assert sender.returncode == 0
+        out, _ = mon.communicate(timeout=60)
+    finally:
+        if mon.poll() is None:
+            mon.kill()
+        reader.join(timeout=10)
+    ended = time.monotonic()
+    summary = json.loads(out)
+    status = [(t, s) for t, s in lines if s.startswith("bus t")]
+    assert len(status) >= 5
+    running = [s for t, s in status if t < ended - 0.5 and " 0 decoded" not in s]
+    assert running, status  # decoded frames were shown before the monitor ended
+    alarm_lines = [s for _, s in lines if s.startswith("alarm ")]
+    assert len(alarm_lines) == len(summary["alarms"])
+    assert summary["frames"]["decoded"] > 0
+
+
+def test_quiet_turns_the_live_view_off(bearing_fmu, capsys):
+    from wlbfmu.cli import main
+
+    main(["monitor", "--interface", "virtual", "--channel", "quiet-view", "--dbc", str(DBC), "--fmu",
+          str(bearing_fmu), "--duration", "0.6", "--status-every", "0.1", "--quiet"])
+    assert "bus t" not in capsys.readouterr().err
+    main(["monitor", "--interface", "virtual", "--channel", "quiet-view", "--dbc", str(DBC), "--fmu",
+          str(bearing_fmu), "--duration", "0.6", "--status-every", "0.1"])
+    assert "bus t" in capsys.readouterr().err
+
+
+def test_on_a_terminal_the_status_block_refreshes_in_place():
+    import io
+
+    from wlbfmu.cli._live import LiveView
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    class Rep:
+        def __init__(self):
+            self.alarms = [{"t": 1.0, "event": "on", "lambda_max": 2.0}]
+
+        def snapshot(self):
+            return {"t": 1.5, "W": 5000.0, "n": 40.0, "lambda_max": 2.0, "watched": True, "reason": None,
+                    "alarm": True, "alarms": 1, "counts": {"read": 10, "decoded": 9, "unknown_id": 1},
+                    "not_watched_s": 0.0, "steps": 50}
+
+    out = Tty()
+    view = LiveView(0.5, stream=out)
+    view(Rep())
+    view(Rep())
+    text = out.getvalue()
+    assert text.count("alarm ON at bus time 1.00 s") == 1  # each event once
+    assert text.count("\x1b[6F\x1b[J") == 1  # the second block overwrote the first
+    assert "UNSTABLE" in text
+    assert "unknown_id 1" in text

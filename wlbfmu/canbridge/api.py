@@ -135,7 +135,8 @@ def prepare(dbc, maps: Sequence[str] | None, fmu: str | Path, params: dict | Non
 def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None = None,
                params: dict | None = None, settings: ReplaySettings | None = None, publish=None,
                pace: float | None = None, progress: Callable[[int, float], None] | None = None,
-               dbc_strict: bool = True) -> ReplayResult:
+               dbc_strict: bool = True, status: Callable[[Replayer], None] | None = None,
+               status_every: float = 0.5) -> ReplayResult:
     """Replay a log file through the FMU.
 
     Parameters
@@ -157,6 +158,8 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
     progress : callable(frames, log_time), optional
     dbc_strict : bool
         cantools' strict DBC checks (see :func:`load_dbc`).
+    status : callable(Replayer), optional
+        Called at most every ``status_every`` [s] of wall time (a live view with ``pace``).
     """
     runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None, dbc_strict)
     source = LogSource(log) if isinstance(log, str | Path) else log
@@ -164,7 +167,7 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
     try:
         again = isinstance(source, LogSource | Sequence)  # can be read a second time
         rep = Replayer(decoder, runner, settings, send, result, reorder=again)
-        replay_frames(source, rep, progress, pace)
+        replay_frames(source, rep, progress, pace, status, status_every)
         if rep.block_ordered:  # written by blocks: again from the start, in timestamp order
             runner.close()
             runner = FmuRunner(fmu, {**DEFAULT_PARAMS, **(params or {})})
@@ -172,7 +175,7 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
             rep = Replayer(decoder, runner, settings, send, result)
             rep.reordered = (f"{BLOCK_RUN} or more frames in a row went back in time (a log written by "
                              f"blocks): its {len(frames)} frames were sorted by timestamp and replayed")
-            replay_frames(frames, rep, progress, pace)
+            replay_frames(frames, rep, progress, pace, status, status_every)
         _check_decoded(rep, log, decoder)
         return rep.finish(getattr(source, "truncated", None), getattr(source, "read_error", None))
     finally:

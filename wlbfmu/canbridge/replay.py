@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import csv
 import json
+import logging
 import math
 import time
 from collections import Counter, deque
@@ -43,6 +44,7 @@ __all__ = ["NOT_WATCHED_REASONS", "LogSource", "ReplayResult", "ReplaySettings",
            "write_csv", "write_mf4", "write_plot", "write_summary"]
 
 RESULT_MESSAGE = "BearingStatus"
+logger = logging.getLogger(__name__)
 
 #: Frames in a row going back in time that mark a log written by blocks, not a glitch.
 BLOCK_RUN = 20
@@ -375,9 +377,11 @@ class Replayer:
         if not self._alarm and lam > self.s.hysteresis:
             self._alarm = True
             self.alarms.append({"t": round(t_end, 6), "event": "on", "lambda_max": lam})
+            logger.info("alarm on at t = %.2f s: lambda_max = %.4g 1/s > %g", t_end, lam, self.s.hysteresis)
         elif self._alarm and lam < -self.s.hysteresis:
             self._alarm = False
             self.alarms.append({"t": round(t_end, 6), "event": "off", "lambda_max": lam})
+            logger.info("alarm off at t = %.2f s: lambda_max = %.4g 1/s < %g", t_end, lam, -self.s.hysteresis)
         if self.publish is not None and t_end >= self._next_publish:
             self._publish(t_end, reals, flags)
             self._next_publish = t_end + self.s.publish_every
@@ -388,6 +392,19 @@ class Replayer:
             last["end"] = end
         else:
             self._nw.append({"start": start, "end": end, "reason": reason, "detail": detail})
+
+    def snapshot(self) -> dict[str, Any]:
+        """The state now, for a live view: bus time ``t`` [s], held ``W`` [N] and ``n`` [rpm],
+        the last step's ``lambda_max`` [1/s] and whether it was ``watched`` (else the current
+        not-watched ``reason``), the ``alarm`` state, frame ``counts`` and ``not_watched_s``."""
+        watched = bool(self._watched[-1]) if self._watched else False
+        last_nw = self._nw[-1] if self._nw else None
+        current = last_nw is not None and self._t and abs(last_nw["end"] - self._t[-1]) < 1e-9
+        return {"t": max(self.last_t, 0.0), "W": self.held.get("W"), "n": self.held.get("n"),
+                "lambda_max": self._reals[-1][0] if self._reals else None, "watched": watched,
+                "reason": last_nw["reason"] if (current and not watched) else None,
+                "alarm": self._alarm, "alarms": len(self.alarms), "counts": dict(self.counts),
+                "not_watched_s": sum(iv["end"] - iv["start"] for iv in self._nw), "steps": self.k}
 
     def vibration_rms(self) -> float:
         """RMS journal velocity over the last window [m/s]."""
@@ -456,10 +473,16 @@ def _intervals(t: np.ndarray, mask: np.ndarray, step: float) -> list:
 
 
 def replay_frames(frames: Iterable, replayer: Replayer, progress: Callable[[int, float], None] | None = None,
-                  pace: float | None = None) -> None:
-    """Feed every frame; with ``pace`` (speed factor) sleep to follow the log's clock."""
+                  pace: float | None = None, status: Callable[[Replayer], None] | None = None,
+                  status_every: float = 0.5) -> None:
+    """Feed every frame; with ``pace`` (speed factor) sleep to follow the log's clock; ``status``
+    is called at most every ``status_every`` [s] of wall time (live view)."""
     start_wall = time.perf_counter()
+    next_status = start_wall
     for i, msg in enumerate(frames):
+        if status is not None and time.perf_counter() >= next_status:
+            status(replayer)
+            next_status = time.perf_counter() + status_every
         if pace:
             t_log = float(msg.timestamp) - (replayer.t0 if replayer.t0 is not None else float(msg.timestamp))
             delay = t_log / pace - (time.perf_counter() - start_wall)

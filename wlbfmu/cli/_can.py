@@ -59,7 +59,24 @@ def bridge_options() -> argparse.ArgumentParser:
     g.add_argument("--out", metavar="DIR", help="folder for replay.csv, replay.png and summary.json")
     g.add_argument("--mf4", action="store_true", help="also write replay.mf4 (needs the mf4 extra, asammdf)")
     g.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    g.add_argument("--quiet", action="store_true",
+                   help="no live view (monitor, replay --realtime) on stderr")
+    g.add_argument("--status-every", type=float, default=5.0, metavar="S",
+                   help="live view without a terminal: one status line every S seconds (default 5)")
     return p
+
+
+def live_view(args: argparse.Namespace):
+    """The live view for this run (None with --quiet)."""
+    from wlbfmu.errors import InputError
+
+    if args.quiet:
+        return None
+    if not args.status_every > 0:
+        raise InputError("--status-every", args.status_every, "a number of seconds > 0")
+    from ._live import LiveView
+
+    return LiveView(args.hysteresis, args.status_every)
 
 
 def params(items: list[str]) -> dict[str, str]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, params, report, settings
+from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, live_view, params, report, settings
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -40,8 +40,10 @@ def run(args: argparse.Namespace) -> int:
             if args.publish:
                 out_bus = open_bus(*parse_bus(args.publish), name="publish")
                 buses.callback(out_bus.shutdown)
+            view = live_view(args)
             result = monitor_bus(bus, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
-                                 publish=out_bus, duration=args.duration, dbc_strict=args.dbc_strict)
+                                 publish=out_bus, duration=args.duration, dbc_strict=args.dbc_strict,
+                                 status=view, status_every=0.5)
     except InputError as exc:
         raise flagged(exc) from None
     return report(result, args, f"{args.interface}:{args.channel}")

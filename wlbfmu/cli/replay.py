@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, params, report, settings
+from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, live_view, params, report, settings
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -37,7 +37,8 @@ def run(args: argparse.Namespace) -> int:
         try:
             result = replay_log(args.log, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
                                 publish=bus, pace=args.speed_factor if args.realtime else None,
-                                progress=progress_ticker("replay"), dbc_strict=args.dbc_strict)
+                                progress=None if args.realtime else progress_ticker("replay"),
+                                dbc_strict=args.dbc_strict, status=live_view(args) if args.realtime else None)
         finally:
             if bus is not None:
                 bus.shutdown()
