@@ -74,11 +74,21 @@ def table_nodes(load_range: tuple[float, float, int], speed_range_rpm: tuple[flo
     return np.linspace(lo, hi, int(n)), np.geomspace(slo, shi, int(ns)) * RPM
 
 
+def _entry(matrix: str, i: int, j: int):
+    return lambda rec: getattr(rec, matrix)[i, j]
+
+
+#: Each table field from a solved point, by name (the row follows FIELDS, whatever its order).
+_FROM_RECORD = {
+    "eccentricity": lambda r: r.eccentricity, "attitude": lambda r: r.attitude, "h_min": lambda r: r.h_min,
+    "contact_load": lambda r: r.contact_load, "contact_fraction": lambda r: r.contact_fraction,
+    "k_c": lambda r: r.contact_stiffness, "viscous_friction": lambda r: r.viscous_friction,
+    **{f"{m}_{a}{b}": _entry(m, i, j) for m in "kb" for i, a in enumerate("xk") for j, b in enumerate("xk")},
+}
+
+
 def _row(rec: PointRecord) -> list[float]:
-    k, b = rec.k, rec.b
-    return [rec.eccentricity, rec.attitude, rec.h_min, rec.contact_load, rec.contact_fraction,
-            rec.contact_stiffness, k[0, 0], k[0, 1], k[1, 0], k[1, 1], b[0, 0], b[0, 1], b[1, 0], b[1, 1],
-            rec.viscous_friction]
+    return [float(_FROM_RECORD[name](rec)) for name in FIELDS]
 
 
 def build_table(bearing: Bearing, loads: Sequence[float], speeds: Sequence[float],
