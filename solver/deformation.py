@@ -72,6 +72,11 @@ K_CUT = 20.0
 PERIOD_FACTOR = 4.0
 # Periodic images of the closed-form part in θ (its tail decays like c²/ρ³).
 THETA_IMAGES = 2
+# c is never below half the finer grid step: a layer much thinner than a cell is local anyway,
+# and a smaller c would only multiply the aliases and k_y points (the cost ~ 1/c²).
+SPLIT_MIN_STEPS = 0.5
+# Largest (modes × aliases × k_y) block evaluated at once [values].
+MAX_CHUNK = 4_000_000
 
 
 def layer_compliance(k: np.ndarray, modulus: float, poisson: float, thickness: float) -> np.ndarray:
@@ -218,13 +223,17 @@ def box_displacement(layer: tuple[float, float, float], period: float, n_x: int,
     ky = dky * np.arange(n_ky)
     wk = np.full(n_ky, 2.0)  # ±k_y folded: 2 Re(...) for k_y > 0
     wk[0] = 1.0
-    kk = np.sqrt(kx[:, :, None] ** 2 + ky[None, None, :] ** 2)  # (nm, n_a, n_ky)
-    cs = 2.0 * (1.0 - nu * nu) / E * np.where(kk > 0, -np.expm1(-kk * split) / np.where(kk > 0, kk, 1.0),
-                                              split)
-    cr = layer_compliance(kk, E, nu, h) - cs
     sx = np.sinc(kx * width_x / (2.0 * math.pi))  # np.sinc(t) = sin(πt)/(πt): the box in x / width
-    # the alias sum over m: all aliases land on the same nodes i·width_x
-    M = np.einsum("mak,ma->mk", cr, sx) * wk[None, :] / y_period  # (nm, n_ky)
+    M = np.empty((nm, n_ky))
+    chunk = max(1, MAX_CHUNK // (kx.shape[1] * n_ky))
+    for lo in range(0, nm, chunk):  # in chunks of modes: bounded memory
+        sl = slice(lo, lo + chunk)
+        kk = np.sqrt(kx[sl, :, None] ** 2 + ky[None, None, :] ** 2)  # (chunk, n_a, n_ky)
+        cs = 2.0 * (1.0 - nu * nu) / E * np.where(
+            kk > 0, -np.expm1(-kk * split) / np.where(kk > 0, kk, 1.0), split)
+        cr = layer_compliance(kk, E, nu, h) - cs
+        # the alias sum over m: all aliases land on the same nodes i·width_x
+        M[sl] = np.einsum("mak,ma->mk", cr, sx[sl]) * wk[None, :] / y_period
     # axial factor: ∫_box cos(k_y (y_t − η)) dη
     dy_lo = y_targets[:, None] - boxes[None, :, 0]
     dy_hi = y_targets[:, None] - boxes[None, :, 1]
@@ -311,7 +320,7 @@ def _cached(E: float, nu: float, h: float, radius: float, length: float, n_theta
     y = np.linspace(0.0, length, n_axial)
     dx = 2.0 * math.pi * radius / n_theta
     dy = y[1] - y[0]
-    split = min(SPLIT_STEPS * max(dx, dy), SPLIT_THICKNESS * h)
+    split = max(min(SPLIT_STEPS * max(dx, dy), SPLIT_THICKNESS * h), SPLIT_MIN_STEPS * min(dx, dy))
     y_period = PERIOD_FACTOR * (length + 4.0 * h)
     full = box_displacement((E, nu, h), 2.0 * math.pi * radius, n_theta, dx, y, _cells(y), split,
                             y_period)

@@ -1,0 +1,89 @@
+"""The film solve with the influence-coefficient bush (``bush.deformation = "ifm"``).
+
+The operator itself (limits, Boussinesq, finite elements, reciprocity) is tested in
+tests/test_deformation.py; here: the coupled solve keeps the guarantees of the Winkler path.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from solver import Bearing, FilmProblem, OperatingPoint, film_coefficients, solve_equilibrium, solve_point
+from solver.deformation import constrained_layer_compliance
+
+# The converged film obeys its discrete equations to the solver's tolerances (Reynolds 1e-6
+# relative, forces 1e-4 relative; the paper's choice): checked against them, independently
+# recomputed from the returned fields.
+FORCE_RTOL = 1e-4
+# The deformation h − h_r = A (p_h + p_c), recomputed with the operator, to this many σ: the
+# Newton stops at 1e-6 σ on the non-local part (the local part is exact to 1e-9 C).
+DEFORMATION_TOL_SIGMA = 1e-5
+# Linearised vs finite-difference coefficients: within 2 % (the paper's check of Eq. 5–9).
+FD_RTOL = 0.02
+# A layer much thinner than a cell is a local (constrained) layer: the influence bush then has
+# to reproduce a Winkler bush whose compliance is the constrained layer's. The kernel is not
+# exactly local on the 160 × 41 grid (row sum 0.4 % below the self term at h = 0.2 mm), which
+# the film quantities feel at the 1e-3 level: 2 % on ε, k_ξξ, b_ξξ.
+THIN_LAYER_RTOL = 0.02
+
+
+def _ifm(b: Bearing, **bush) -> Bearing:
+    return b.with_(bush=dataclasses.replace(b.bush, deformation="ifm", **bush))
+
+
+@pytest.fixture(scope="module")
+def table3_ifm():
+    b = _ifm(Bearing())
+    pr = FilmProblem(b)
+    eq, st = solve_equilibrium(b, OperatingPoint.from_rpm(2500.0, 400.0), problem=pr)
+    return b, pr, eq, st
+
+
+def test_complementarity_balance_and_deformation(table3_ifm):
+    b, pr, eq, st = table3_ifm
+    assert eq.success
+    assert st.success
+    assert st.p.min() >= 0.0  # Swift–Stieber: never a negative pressure
+    assert np.all(st.p[:, 1:1 + pr.grid.unknown_rows][st.cavitated] == 0.0)
+    total = st.film_force + st.contact_force + np.array([2500.0, 0.0])
+    assert np.linalg.norm(total) / 2500.0 <= FORCE_RTOL
+    # h − h_r is the bonded layer's response to the whole bore pressure, through the operator
+    u = pr.influence.apply(st.p + st.pc)
+    h_expected = pr.rigid_film(st.position) + u
+    assert np.abs(st.h - h_expected).max() <= DEFORMATION_TOL_SIGMA * b.surface.roughness
+
+
+def test_linearised_coefficients_match_finite_differences(table3_ifm):
+    _, _, _, st = table3_ifm
+    lin = film_coefficients(st, "linear")
+    fd = film_coefficients(st, "fd")
+    scale_k, scale_b = np.abs(fd.k).max(), np.abs(fd.b).max()
+    assert np.abs(lin.k - fd.k).max() / scale_k < FD_RTOL
+    assert np.abs(lin.b - fd.b).max() / scale_b < FD_RTOL
+
+
+@pytest.mark.parametrize(("load", "rpm"), [(2500.0, 400.0), (4050.0, 100.0)])
+def test_thin_layer_is_a_constrained_winkler_layer(load, rpm):
+    E, nu, h = 200e6, 0.27, 0.2e-3
+    base = Bearing()
+    ifm = _ifm(base, modulus=E, poisson=nu, thickness=h)
+    # Winkler's (1 − ν²) h / E' equal to the constrained layer's (1 + ν)(1 − 2ν) h / ((1 − ν) E)
+    e_w = (1 - nu**2) * h / constrained_layer_compliance(E, nu, h)
+    wink = base.with_(bush=dataclasses.replace(base.bush, modulus=e_w, poisson=nu, thickness=h,
+                                               deformation="winkler"))
+    op = OperatingPoint.from_rpm(load, rpm)
+    ri, rw = solve_point(ifm, op), solve_point(wink, op)
+    assert ri.equilibrium.eccentricity == pytest.approx(rw.equilibrium.eccentricity, rel=THIN_LAYER_RTOL)
+    assert ri.coefficients.k[0, 0] == pytest.approx(rw.coefficients.k[0, 0], rel=THIN_LAYER_RTOL)
+    assert ri.coefficients.b[0, 0] == pytest.approx(rw.coefficients.b[0, 0], rel=THIN_LAYER_RTOL)
+
+
+def test_ifm_is_accepted_by_the_configuration():
+    from wlbfmu.config import load_config
+
+    b = load_config(overrides={"bush.deformation": "ifm"})
+    assert b.bush.deformation == "ifm"
+    assert FilmProblem(b).influence is not None
