@@ -8,10 +8,15 @@
    W=BearingLoad.LoadCmd n=ShaftSpeed.Speed; default 0.1 s input filter) on
    an FMU built here on a coarse grid (or ``--fmu``): frames/s, simulated seconds per wall
    second, and where the time goes (read, decode, FMU stepping = the rest).
+4. The fixed start-up of the command line: ``wlbfmu replay`` of a 0.1 s log (10 frames) in a
+   fresh process, median wall time of 5 runs after one warm-up (which unpacks the FMU into the
+   cache), ``startup_s``; also its CPU time, and the wall time with ``PYTHONDONTWRITEBYTECODE``
+   set (every module compiled from source at every start, as in some CI environments). The
+   machine's load average is printed beside it: on a shared machine wall time waits for a core.
 
-    python benchmarks/bench_replay.py [--fmu fmus/build/WlbfmuBearing.fmu] [--minutes 60]
+    python benchmarks/bench_replay.py [--fmu fmus/build/WlbfmuBearing.fmu] [--minutes 60] [--startup-only]
 
-The last line is one JSON object with ``seconds_per_log_hour``.
+The last line is one JSON object with ``seconds_per_log_hour`` and ``startup_s``.
 """
 
 from __future__ import annotations
@@ -30,6 +35,46 @@ sys.path.insert(0, str(ROOT))
 RIG = ROOT / "examples" / "rig"
 MAPS = ["W=BearingLoad.LoadCmd", "n=ShaftSpeed.Speed"]
 TARGET_S = 60.0
+STARTUP_TARGET_S = 1.0
+
+
+def startup(fmu: Path, tmp: Path, runs: int = 5) -> dict:
+    """Wall and CPU seconds of `wlbfmu replay` on a 10-frame log, medians of ``runs``."""
+    import os
+    import resource
+    import statistics
+
+    import can
+    import cantools
+
+    db = cantools.database.load_file(str(RIG / "rig.dbc"))
+    log = tmp / "tiny.asc"
+    with can.Logger(str(log)) as w:
+        for k in range(5):
+            for name, values in (("ShaftSpeed", {"Speed": 100.0, "Direction": 0}),
+                                 ("BearingLoad", {"LoadingPressure": 0.2, "LoadCmd": 5000})):
+                m = db.get_message_by_name(name)
+                w.on_message_received(can.Message(timestamp=1.7e9 + 0.02 * k, arbitration_id=m.frame_id,
+                                                  data=m.encode(values), is_extended_id=False))
+    cmd = [sys.executable, "-m", "wlbfmu", "replay", str(log), "--dbc", str(RIG / "rig.dbc"), "--fmu",
+           str(fmu), *(x for m in MAPS for x in ("--map", m)), "--json", "--quiet"]
+
+    def timed(env) -> tuple[float, float]:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True, env=env, cwd=ROOT)
+        wall = time.perf_counter() - t
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+    cached = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    timed(cached)  # warm-up: bytecode written, FMU unpacked into the cache
+    runs_cached = [timed(cached) for _ in range(runs)]
+    runs_source = [timed({**cached, "PYTHONDONTWRITEBYTECODE": "1"}) for _ in range(runs)]
+    return {"startup_s": round(statistics.median(w for w, _ in runs_cached), 3),
+            "startup_cpu_s": round(statistics.median(c for _, c in runs_cached), 3),
+            "startup_s_no_bytecode": round(statistics.median(w for w, _ in runs_source), 3),
+            "load_average": os.getloadavg()[0]}
 
 
 def _programme():
@@ -72,6 +117,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmu", type=Path)
     ap.add_argument("--minutes", type=float, default=60.0, help="log length [min] (default 60)")
+    ap.add_argument("--startup-only", action="store_true", help="only the command line's start-up")
     args = ap.parse_args()
 
     import can
@@ -88,6 +134,15 @@ def main() -> None:
                         "10:2000:12", "--set", "grid.n_theta=64", "--set", "grid.n_axial=15", "--out",
                         str(tmp), "--workers", "2"], check=True, capture_output=True)
         fmu = tmp / "WlbfmuBearing.fmu"
+    st = startup(fmu, tmp)
+    verdict = "met" if st["startup_s"] < STARTUP_TARGET_S else "NOT met"
+    print(f"start-up of `wlbfmu replay` (10-frame log): {st['startup_s']:.2f} s wall, "
+          f"{st['startup_cpu_s']:.2f} s CPU (target < {STARTUP_TARGET_S:g} s: {verdict}); "
+          f"{st['startup_s_no_bytecode']:.2f} s wall without bytecode caching; load average "
+          f"{st['load_average']:.1f}")
+    if args.startup_only:
+        print(json.dumps({**st, "startup_target_s": STARTUP_TARGET_S}))
+        return
     log = tmp / "hour.blf"
     t = time.perf_counter()
     frames = make_log(log, args.minutes * 60.0)
@@ -129,7 +184,7 @@ def main() -> None:
                       "seconds_per_log_hour_step_0p01": round(out[0.01][0], 2),
                       "frames_per_s": round(n_read / total_s), "read_s": round(read_s, 2),
                       "read_decode_s": round(read_decode_s, 2), "replay_s": round(total_s, 2),
-                      "fmu_steps": int(steps), "frames": n_read}))
+                      "fmu_steps": int(steps), "frames": n_read, **st, "startup_target_s": STARTUP_TARGET_S}))
 
 
 if __name__ == "__main__":

@@ -15,16 +15,29 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from .config import config_keys, config_to_dict, load_config, presets
-from .errors import (
-    BearingError,
-    ConfigError,
-    ConvergenceError,
-    EquilibriumConvergenceError,
-    InputError,
-    ReynoldsConvergenceError,
-)
-from .point import operating_point, point_to_dict
+# Names load on first use (PEP 562), so the command line starts without the numerical core.
+_LAZY = {
+    **dict.fromkeys(("config_keys", "config_to_dict", "load_config", "presets"), "config"),
+    **dict.fromkeys(("BearingError", "ConfigError", "ConvergenceError", "EquilibriumConvergenceError",
+                     "InputError", "ReynoldsConvergenceError"), "errors"),
+    **dict.fromkeys(("operating_point", "point_to_dict"), "point"),
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'wlbfmu' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_LAZY])
+
 
 try:
     __version__ = version("wlbfmu")

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
+import os
 import shutil
 import tempfile
 from pathlib import Path
@@ -16,6 +18,57 @@ __all__ = ["OUTPUTS", "FmuRunner", "capturing_callbacks"]
 OUTPUTS = ("lambda_max", "frequency", "xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta", "eccentricity",
            "h_min", "contact_load", "friction_torque")
 FLAGS = ("stable", "out_of_range", "saturated")
+#: Unpacked FMUs kept in the cache (the least recently used beyond this are removed).
+CACHE_KEEP = 8
+
+
+def cache_root() -> Path:
+    """Where unpacked FMUs are kept: ``$WLBFMU_CACHE_DIR`` or ``$XDG_CACHE_HOME/wlbfmu`` or
+    ``~/.cache/wlbfmu``, then ``fmu/``."""
+    base = os.environ.get("WLBFMU_CACHE_DIR") or Path(os.environ.get("XDG_CACHE_HOME") or
+                                                      Path.home() / ".cache") / "wlbfmu"
+    return Path(base) / "fmu"
+
+
+def unpacked(path: Path) -> tuple[str, bool]:
+    """The FMU unpacked into the cache, by the SHA-256 of its bytes: ``(folder, cached)``.
+
+    A fresh temporary folder each run made Python compile the FMU's sources (≈ 75 kB) at every
+    start (≈ 0.2 s); a folder kept per FMU content keeps their bytecode. A folder is unpacked
+    beside its final name and renamed into place, so concurrent runs never see half an FMU.
+    Without a writable cache, ``cached`` is False and the folder is temporary (the caller
+    removes it).
+    """
+    from fmpy import extract
+
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:24]
+    root = cache_root()
+    target = root / digest
+    if (target / "modelDescription.xml").is_file():
+        with contextlib.suppress(OSError):
+            os.utime(target)  # recently used
+        return str(target), True
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        tmp = tempfile.mkdtemp(prefix=f".{digest}.", dir=root)
+    except OSError:
+        tmp = tempfile.mkdtemp(prefix="wlbfmu_fmu_")
+        return extract(str(path), tmp), False
+    extract(str(path), tmp)
+    try:
+        os.rename(tmp, target)
+    except OSError:  # another run put it there first
+        shutil.rmtree(tmp, ignore_errors=True)
+    _prune(root, keep=target)
+    return str(target), True
+
+
+def _prune(root: Path, keep: Path) -> None:
+    entries = sorted((p for p in root.iterdir() if p.is_dir() and not p.name.startswith(".")),
+                     key=lambda p: p.stat().st_mtime, reverse=True)
+    for old in entries[CACHE_KEEP:]:
+        if old != keep:
+            shutil.rmtree(old, ignore_errors=True)
 
 
 def capturing_callbacks(log: list[tuple[int, str]]):
@@ -64,7 +117,7 @@ class FmuRunner:
     """
 
     def __init__(self, path: str | Path, params: dict | None = None) -> None:
-        from fmpy import extract, read_model_description
+        from fmpy import read_model_description
         from fmpy.fmi1 import FMICallException
         from fmpy.fmi2 import FMU2Slave
 
@@ -82,8 +135,8 @@ class FmuRunner:
         if missing:
             lacks = ", ".join(missing)
             raise InputError("fmu", str(path), f"a wlbfmu bearing FMU (this one lacks {lacks})")
-        self._dir = tempfile.mkdtemp(prefix="wlbfmu_fmu_")
-        self.unzip = extract(str(path), self._dir)
+        self.unzip, cached = unpacked(path)
+        self._dir = None if cached else self.unzip  # a temporary folder is removed on close
         self.meta = self._table_meta()
         self.log: list[tuple[int, str]] = []
         cb = self._callbacks = capturing_callbacks(self.log)  # alive as long as the instance
@@ -167,7 +220,8 @@ class FmuRunner:
         with contextlib.suppress(Exception):
             self.fmu.terminate()
         self.fmu.freeInstance()
-        shutil.rmtree(self._dir, ignore_errors=True)
+        if self._dir is not None:
+            shutil.rmtree(self._dir, ignore_errors=True)
 
     def __enter__(self) -> FmuRunner:
         return self

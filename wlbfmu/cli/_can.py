@@ -79,6 +79,25 @@ def live_view(args: argparse.Namespace):
     return LiveView(args.hysteresis, args.status_every)
 
 
+def import_can(mf4: bool) -> None:
+    """Import python-can, without its MF4 log support when the run reads no MF4 log.
+
+    python-can imports asammdf (and with it pandas: about 1.5 s) as soon as it is imported, when
+    asammdf is installed. Its ``can.io.mf4`` falls back to "asammdf not installed" on an
+    ImportError, so a run that reads no ``.mf4`` log imports it with asammdf hidden; asammdf
+    itself stays importable (``--mf4`` writes results with it).
+    """
+    import sys
+
+    if mf4 or "can" in sys.modules or "asammdf" in sys.modules:
+        return
+    sys.modules["asammdf"] = None  # type: ignore[assignment] - an import of it raises ImportError
+    try:
+        import can  # noqa: F401
+    finally:
+        del sys.modules["asammdf"]
+
+
 def params(items: list[str]) -> dict[str, str]:
     from wlbfmu.errors import InputError
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, live_view, params, report, settings
+from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, import_can, live_view, params, report, settings
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -29,6 +29,7 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
 def run(args: argparse.Namespace) -> int:
     import contextlib
 
+    import_can(mf4=False)  # a live bus: no MF4 log to read
     from wlbfmu.canbridge.api import monitor_bus, open_bus, parse_bus
     from wlbfmu.errors import InputError
 

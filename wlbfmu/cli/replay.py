@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, live_view, params, report, settings
+from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, import_can, live_view, params, report, settings
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -32,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.realtime and not args.speed_factor > 0:
         raise InputError("--speed-factor", args.speed_factor, "a number > 0")
+    import_can(mf4=str(args.log).lower().endswith(".mf4"))
     try:
         bus = open_bus(*parse_bus(args.publish), name="publish") if args.publish else None
         try:
