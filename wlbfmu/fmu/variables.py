@@ -23,21 +23,28 @@ _ORDER = {"input": 0, "parameter": 1, "output": 2}
 
 
 def variables_markdown(fmu: str | Path) -> str:
-    """Markdown table: name, causality, variability, type, unit, description (no start values:
-    those depend on the configuration the FMU was built for)."""
+    """Markdown table: name, causality, variability, type, unit, valid range, description (no
+    start values: those depend on the configuration the FMU was built for)."""
     with zipfile.ZipFile(fmu) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
     rows = []
     for sv in root.iter("ScalarVariable"):
         kind = next(iter(sv))
+        lo, hi = kind.get("min"), kind.get("max")
+        valid = f"{_number(lo)} … {_number(hi)}" if lo is not None and hi is not None else "-"
         rows.append((_ORDER.get(sv.get("causality"), 3), sv.get("name"), sv.get("causality", ""),
-                     sv.get("variability", "continuous"), kind.tag, kind.get("unit", "-"),
+                     sv.get("variability", "continuous"), kind.tag, kind.get("unit", "-"), valid,
                      (sv.get("description") or "").replace("|", "/")))
     rows.sort(key=lambda r: r[0])  # stable: registration order within a causality
-    lines = ["| variable | causality | variability | type | unit | description |",
-             "|---|---|---|---|---|---|"]
-    lines += [f"| `{r[1]}` | {r[2]} | {r[3]} | {r[4]} | {r[5]} | {r[6]} |" for r in rows]
+    lines = ["| variable | causality | variability | type | unit | range | description |",
+             "|---|---|---|---|---|---|---|"]
+    lines += [f"| `{r[1]}` | {r[2]} | {r[3]} | {r[4]} | {r[5]} | {r[6]} | {r[7]} |" for r in rows]
     return "\n".join(lines)
+
+
+def _number(text: str) -> str:
+    """A model description's number, short (``1e+08`` for 100000000.0)."""
+    return f"{float(text):g}"
 
 
 def readme_block(text: str) -> str | None:
