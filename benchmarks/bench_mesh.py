@@ -14,7 +14,9 @@ differences; default 160 × 41 and 320 × 81):
 
 Run from the repository root::
 
-    python benchmarks/bench_mesh.py [--grids 160x41 320x81] [--no-scan] [--repeat 5]
+    python benchmarks/bench_mesh.py [--grids 160x41 320x81] [--no-scan] [--repeat 5] [--bush ifm]
+
+``--bush`` sets ``bush.deformation`` (default: the configuration's default).
 
 The last line is one JSON object with the figures.
 """
@@ -56,16 +58,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--grids", nargs="+", default=["160x41", "320x81"])
     ap.add_argument("--no-scan", action="store_true")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--bush", default=None, help="bush.deformation (winkler, ifm, rigid)")
     args = ap.parse_args(argv)
 
     import numpy as np
 
-    from solver import Bearing, FilmProblem, OperatingPoint, solve_point
+    from solver import Bearing, Bush, FilmProblem, OperatingPoint, solve_point
     from solver.sweep import SpeedScanTask, scan_speed
 
-    out: dict = {"grids": args.grids, "points": {}, "scans": {}, "warm_median_s": {}}
+    bush = Bush() if args.bush is None else Bush(deformation=args.bush)
+    out: dict = {"grids": args.grids, "bush": bush.deformation, "points": {}, "scans": {},
+                 "warm_median_s": {}}
     for name in args.grids:
-        bearing = Bearing(grid=_grid(name))
+        bearing = Bearing(grid=_grid(name), bush=bush)
         pr = FilmProblem(bearing)
         for W, n in POINTS:
             r = solve_point(bearing, OperatingPoint.from_rpm(W, n), problem=pr)

@@ -1,4 +1,7 @@
-"""Mesh convergence on the default bearing: 160 × 41 (the paper's grid) against 320 × 81.
+"""Mesh convergence on the default bearing with the Winkler bush: 160 × 41 (the paper's grid)
+against 320 × 81. The bush model is pinned so that the measured values quoted here stay the
+ones tested; the influence bush (``ifm``) is measured in docs/validation.md §3 (its 320 × 81
+point takes about a minute, too long for the scans in CI).
 
 Reference: the same model on the finer grid (mesh convergence is the only outside reference for
 discretisation error). Groove edges are placed at their true angle inside the face interval
@@ -15,7 +18,7 @@ import functools
 import numpy as np
 import pytest
 
-from solver import Bearing, Grid, Grooves, OperatingPoint, solve_point
+from solver import Bearing, Bush, Grid, Grooves, OperatingPoint, solve_point
 from solver.sweep import SpeedScanTask, scan_speed
 
 from .helpers import omega
@@ -23,6 +26,7 @@ from .helpers import omega
 MESH_RTOL = 0.01  # film force and k_ξξ within 1 % of the 320 × 81 solution (required)
 CROSSING_RTOL = 0.05  # critical and lift-off speeds within 5 % of 320 × 81 (required)
 COARSE, FINE = Grid(160, 41), Grid(320, 81)
+BUSH = Bush(deformation="winkler")
 # A third-of-a-cell change of the groove width must move k_ξξ by more than the solver's own
 # noise (1e-6 complementarity tolerance): ≥ 0.1 % (measured ~0.8 % per 0.75°).
 WIDTH_STEP_MIN = 1e-3
@@ -40,7 +44,7 @@ SCAN_RPM = np.geomspace(10.0, 2000.0, 20)
 
 @functools.cache
 def _point(grid: Grid, load: float, rpm: float):
-    return solve_point(Bearing(grid=grid), OperatingPoint.from_rpm(load, rpm))
+    return solve_point(Bearing(grid=grid, bush=BUSH), OperatingPoint.from_rpm(load, rpm))
 
 
 def _pair(load: float, rpm: float):
@@ -70,7 +74,7 @@ def test_face_weights_follow_the_groove_edge():
     """The edge weight is the edge's position between the nodes, on both grids (geometry)."""
     from solver.geometry import make_grid
 
-    b = Bearing(grid=COARSE)
+    b = Bearing(grid=COARSE, bush=BUSH)
     g = make_grid(b)
     # default grooves: first centre 22.5°, width 10.5° → edges at 17.25° and 27.75°
     dth = 360.0 / COARSE.n_theta
@@ -93,7 +97,7 @@ def test_groove_width_below_a_cell_is_resolved():
 
     k = []
     for width_deg in (10.5, 11.25, 12.0):  # steps of 0.75° = 1/3 of the 2.25° cell
-        b = Bearing(grid=COARSE, grooves=Grooves(width=math.radians(width_deg)))
+        b = Bearing(grid=COARSE, grooves=Grooves(width=math.radians(width_deg)), bush=BUSH)
         k.append(solve_point(b, OperatingPoint.from_rpm(4050.0, 400.0)).coefficients.k[0, 0])
     assert k[0] > k[1] > k[2], k
     assert min(k[0] - k[1], k[1] - k[2]) > WIDTH_STEP_MIN * k[0], k
@@ -101,7 +105,7 @@ def test_groove_width_below_a_cell_is_resolved():
 
 @functools.cache
 def _scan(grid: Grid, load: float):
-    task = SpeedScanTask(Bearing(grid=grid), load, tuple(omega(n) for n in SCAN_RPM), SCAN_MU)
+    task = SpeedScanTask(Bearing(grid=grid, bush=BUSH), load, tuple(omega(n) for n in SCAN_RPM), SCAN_MU)
     s = scan_speed(task)
     assert all(c.converged for c in (*s.critical, *s.liftoff))
     return s
