@@ -293,7 +293,7 @@ class InfluenceOperator:
     def apply(self, q: np.ndarray) -> np.ndarray:
         """Displacement [m] at every stored node for pressures q [Pa], shape (n_theta, rows)."""
         qh = np.fft.rfft(q, axis=0)
-        uh = np.einsum("mjk,mk->mj", self.blocks, qh)
+        uh = np.matmul(self.blocks, qh[:, :, None])[:, :, 0]
         return np.fft.irfft(uh, n=self.n_theta, axis=0)
 
     def dense(self) -> np.ndarray:

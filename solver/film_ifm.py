@@ -30,6 +30,7 @@ import logging
 import math
 
 import numpy as np
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 __all__ = ["GMRES_RTOL", "JACOBIAN_RTOL", "SENSITIVITY_RTOL", "h_stencil", "solve_ifm",
@@ -44,9 +45,9 @@ GMRES_RTOL = 1e-10
 GMRES_RTOL_MAX = 1e-2
 # The coefficient solves: far inside the 2 % that separates the linearised coefficients from
 # finite differences.
-SENSITIVITY_RTOL = 1e-8
+SENSITIVITY_RTOL = 1e-7
 # The force Jacobian of the journal-position Newton search: it sets only the outer convergence rate.
-JACOBIAN_RTOL = 1e-5
+JACOBIAN_RTOL = 1e-3
 GMRES_MAXITER = 400
 MIN_STEP = 1.0 / 64.0
 MERIT_GROWTH = 10.0
@@ -66,6 +67,7 @@ def h_stencil(problem, p, h, factor, u_half, vel) -> np.ndarray:
     return J1 - J0
 
 
+
 def _stencil_apply(problem, jh: np.ndarray, x: np.ndarray) -> np.ndarray:
     """(∂R/∂h) x for a field x on the stored rows (n_theta, rows) → (n_theta, nu)."""
     g = problem.grid
@@ -80,6 +82,26 @@ def _stencil_apply(problem, jh: np.ndarray, x: np.ndarray) -> np.ndarray:
     out += jh[..., 3] * north
     out += jh[..., 4] * x[:, 0:nu]
     return out
+
+
+def _stencil_matrix(problem, jh: np.ndarray, factor: np.ndarray, keep: np.ndarray) -> sp.csr_matrix:
+    """B = diag(keep) (∂R/∂h) diag(f) as a sparse (n_theta·nu) × (n_theta·rows) matrix.
+
+    The same product as :func:`_stencil_apply` (its twin in the tests), assembled once per
+    solve so that each GMRES iteration costs one sparse product.
+    """
+    g = problem.grid
+    nt, rows, nu = g.n_theta, g.rows, g.unknown_rows
+    i, jj = np.meshgrid(np.arange(nt), np.arange(nu), indexing="ij")
+    j = jj + 1
+    cols = np.stack([i * rows + j, ((i + 1) % nt) * rows + j, ((i - 1) % nt) * rows + j,
+                     i * rows + np.minimum(j + 1, rows - 1), i * rows + j - 1], axis=-1)
+    vals = np.where(keep[..., None], jh, 0.0)
+    if g.mirror:  # the mid-plane row has no north slot (folded into S)
+        vals[:, nu - 1, 3] = 0.0
+    vals = vals * factor.ravel()[cols]
+    r = np.broadcast_to((i * nu + jj)[..., None], cols.shape)
+    return sp.csr_matrix((vals.ravel(), (r.ravel(), cols.ravel())), shape=(nt * nu, nt * rows))
 
 
 def two_block_solve(problem, lu, jh, factor, dpc, cav, r_phi, r_psi, rtol):
@@ -110,11 +132,10 @@ def two_block_solve(problem, lu, jh, factor, dpc, cav, r_phi, r_psi, rtol):
     g = problem.grid
     nt, rows, nu = g.n_theta, g.rows, g.unknown_rows
     nonlocal_ = problem.nonlocal_deformation
-    keep = ~cav
+    bmat = _stencil_matrix(problem, jh, factor, ~cav)
 
     def apply_b(x_flat):
-        x = x_flat.reshape(nt, rows)
-        return (np.where(keep, _stencil_apply(problem, jh, factor * x), 0.0)).ravel()
+        return bmat @ x_flat
 
     def prolong(v_flat):
         out = np.zeros((nt, rows))

@@ -87,3 +87,16 @@ def test_ifm_is_accepted_by_the_configuration():
     b = load_config(overrides={"bush.deformation": "ifm"})
     assert b.bush.deformation == "ifm"
     assert FilmProblem(b).influence is not None
+
+
+def test_stencil_matrix_is_the_stencil_product(table3_ifm):
+    """The sparse B of the Newton–Krylov solve equals the stencil product it replaces (twins)."""
+    from solver.film_ifm import _stencil_apply, _stencil_matrix
+
+    _, pr, _, st = table3_ifm
+    rng = np.random.default_rng(7)
+    x = rng.standard_normal(st.h.shape)
+    keep = ~st.cavitated
+    direct = np.where(keep, _stencil_apply(pr, st.jh, st.factor * x), 0.0).ravel()
+    sparse = _stencil_matrix(pr, st.jh, st.factor, keep) @ x.ravel()
+    np.testing.assert_allclose(sparse, direct, rtol=1e-12, atol=1e-12 * np.abs(direct).max())
