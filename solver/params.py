@@ -17,8 +17,11 @@ from .errors import InputError, check_finite
 # Bush deformation models: none; the local thin layer (Winkler, consistent with Eq. 38); the
 # paper's influence-function method (IFM): a layer bonded to a rigid housing (docs/model.md).
 DEFORMATION_MODELS = ("rigid", "winkler", "ifm")
+# The bush row of the 3-DOF stiffness matrix: as Eq. 31, as Eq. 30, or the passive spring.
+BUSH_COUPLINGS = ("eq31", "eq30", "passive")
 
 __all__ = [
+    "BUSH_COUPLINGS",
     "DEFORMATION_MODELS",
     "Bearing",
     "Bush",
@@ -349,6 +352,12 @@ class Dynamics:
         δ of the bush support, c_s = 2 δ sqrt(k_s m_b) **[A]**.
     friction : float
         **[A]** Boundary friction coefficient μ_c (paper §3.5 uses 0.2).
+    bush_coupling : str
+        **[A]** The bush row of K (the paper prints two): ``"eq31"`` (−k_c cos φ, 0,
+        k_s − k_c cos φ), ``"eq30"`` (−μ_c k_c cos φ, 0, k_s − μ_c k_c cos φ), or ``"passive"``
+        (the normal contact as a spring between journal and bush, k_c u uᵀ with
+        u = (cos φ, sin φ, cos φ): symmetric and positive semi-definite, only the friction
+        terms non-symmetric; derivation in docs/model.md §7).
     """
 
     journal_mass: float = 50.0
@@ -356,6 +365,7 @@ class Dynamics:
     support_stiffness: float = 5.18e9
     damping_ratio: float = 0.01
     friction: float = 0.2
+    bush_coupling: str = "eq31"
 
     def __post_init__(self) -> None:
         check_finite("dynamics.journal_mass", self.journal_mass, 0.0, 1e7, lo_open=True, unit="kg")
@@ -364,6 +374,9 @@ class Dynamics:
                      lo_open=True, unit="N/m")
         check_finite("dynamics.damping_ratio", self.damping_ratio, 0.0, 10.0)
         check_finite("dynamics.friction", self.friction, 0.0, 2.0)
+        if self.bush_coupling not in BUSH_COUPLINGS:
+            raise InputError("dynamics.bush_coupling", self.bush_coupling,
+                             " or ".join(repr(m) for m in BUSH_COUPLINGS))
 
 
 @dataclass(frozen=True)

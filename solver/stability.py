@@ -21,7 +21,7 @@ __all__ = ["LundThreshold", "Modes", "lund_threshold", "modes", "point_modes", "
 
 def system_matrices(k: np.ndarray, b: np.ndarray, contact_stiffness: float, attitude: float,
                     dynamics: Dynamics, friction: float | None = None):
-    """M, C, K of Eq. 31.
+    """M, C, K of Eq. 31 (or its variants: ``dynamics.bush_coupling``).
 
     Parameters
     ----------
@@ -52,12 +52,29 @@ def system_matrices(k: np.ndarray, b: np.ndarray, contact_stiffness: float, atti
     cs = 2.0 * dynamics.damping_ratio * math.sqrt(ks * mb)
     M = np.diag([mj, mj, mb])
     C = np.array([[b[0, 0], b[0, 1], 0.0], [b[1, 0], b[1, 1], 0.0], [0.0, 0.0, cs]])
-    K = np.array([
-        [k[0, 0] + kc * c, k[0, 1], kc * c],
-        [k[1, 0] + kc * s + mu * kc * c, k[1, 1], kc * s + mu * kc * c],
-        [-kc * c, 0.0, ks - kc * c],
-    ])
+    K = np.array([[k[0, 0], k[0, 1], 0.0], [k[1, 0], k[1, 1], 0.0], [0.0, 0.0, ks]])
+    K += kc * _contact_block(dynamics.bush_coupling, c, s, mu)
     return M, C, K
+
+
+def _contact_block(coupling: str, c: float, s: float, mu: float) -> np.ndarray:
+    """The contact's part of K per unit k_c, (ξ, κ, ζ), for each bush coupling.
+
+    Eq. 31 and Eq. 30 as printed; ``"passive"``: the normal contact as a spring across the gap.
+    With ξ down and ζ up the gap at the contact (angle φ from the load line) closes by
+    δ = (ξ + ζ) cos φ + κ sin φ, so the spring's energy ½ k_c δ² gives k_c u uᵀ with
+    u = (cos φ, sin φ, cos φ), symmetric and positive semi-definite; the friction force
+    μ_c k_c cos φ (ξ + ζ) on κ is kept as in Eq. 31 (docs/model.md §7).
+    """
+    fr = mu * c
+    if coupling == "passive":
+        u = np.array([c, s, c])
+        block = np.outer(u, u)
+        block[1, 0] += fr
+        block[1, 2] += fr
+        return block
+    bush = c if coupling == "eq31" else mu * c
+    return np.array([[c, 0.0, c], [s + fr, 0.0, s + fr], [-bush, 0.0, -bush]])
 
 
 @dataclass(frozen=True, eq=False)
