@@ -1,0 +1,104 @@
+"""Replay results to files: CSV, MF4 (asammdf), JSON summary and PNG (one job: writing)."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .runner import FLAGS, OUTPUTS
+
+if TYPE_CHECKING:
+    from .replay import ReplayResult
+
+__all__ = ["write_csv", "write_mf4", "write_plot", "write_summary"]
+
+
+def write_csv(result: ReplayResult, path: str | Path) -> Path:
+    """Time, inputs and outputs per step."""
+    path = Path(path)
+    names = [*OUTPUTS, *FLAGS]
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["t_s", "W_n", "n_rpm", *names])
+        cols = [result.outputs[n] for n in names]
+        for i in range(result.t.size):
+            w.writerow([f"{result.t[i]:.6f}", f"{result.load[i]:.6g}", f"{result.speed[i]:.6g}",
+                        *(f"{c[i]:.6g}" if c.dtype != bool else int(c[i]) for c in cols)])
+    return path
+
+
+def write_mf4(result: ReplayResult, path: str | Path) -> Path:
+    """Time, inputs and outputs per step as ASAM MDF 4 (needs the ``mf4`` extra, asammdf).
+
+    Raises
+    ------
+    MissingDependencyError
+        asammdf is not installed (``pip install 'wlbfmu[mf4]'``).
+    """
+    try:
+        from asammdf import MDF, Signal
+    except ImportError:
+        from ..errors import MissingDependencyError
+
+        raise MissingDependencyError("asammdf", "mf4", "writing MF4 results") from None
+    units = {"lambda_max": "1/s", "frequency": "Hz", "xi": "m", "kappa": "m", "zeta": "m", "v_xi": "m/s",
+             "v_kappa": "m/s", "v_zeta": "m/s", "eccentricity": "-", "h_min": "m", "contact_load": "N",
+             "friction_torque": "N.m"}
+    t = np.asarray(result.t, float)
+    signals = [Signal(result.load, t, name="W", unit="N"), Signal(result.speed, t, name="n", unit="rpm")]
+    for name in (*OUTPUTS, *FLAGS):
+        values = np.asarray(result.outputs[name], float if name in OUTPUTS else np.uint8)
+        signals.append(Signal(values, t, name=name, unit=units.get(name, "")))
+    mdf = MDF(version="4.10")
+    mdf.append(signals, comment="wlbfmu replay: bearing FMU outputs on the log's time base")
+    path = Path(path)
+    mdf.save(path, overwrite=True)
+    return path
+
+
+def write_summary(result: ReplayResult, path: str | Path, extra: dict | None = None) -> Path:
+    path = Path(path)
+    path.write_text(json.dumps({**result.summary(), **(extra or {})}, indent=1, allow_nan=False))
+    return path
+
+
+def write_plot(result: ReplayResult, path: str | Path, title: str = "") -> Path:
+    """Speed, load and λ_max over log time; unstable intervals shaded, not-watched ones hatched."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9, 7))
+    axs = fig.subplots(3, 1, sharex=True)
+    axs[0].plot(result.t, result.speed, lw=0.8)
+    axs[0].set_ylabel("speed n [r/min]")
+    axs[1].plot(result.t, result.load / 1e3, lw=0.8, color="C1")
+    axs[1].set_ylabel("load W [kN]")
+    lam = result.outputs["lambda_max"]
+    axs[2].plot(result.t, lam, lw=0.8, color="C3")
+    axs[2].axhline(0.0, color="k", lw=0.6)
+    if lam.size and (np.abs(lam) > 10).any():
+        axs[2].set_yscale("symlog", linthresh=10.0)
+    axs[2].set_ylabel("λ_max [1/s]")
+    axs[2].set_xlabel("log time t [s]")
+    for ax in axs:
+        for a, b in result.unstable_intervals:
+            ax.axvspan(a, b, color="red", alpha=0.12, lw=0)
+        for a, b in result.gaps:
+            ax.axvspan(a, b, color="grey", alpha=0.3, lw=0)
+        for iv in result.not_watched:
+            ax.axvspan(iv["start"], iv["end"], facecolor="none", edgecolor="darkorange", hatch="///", lw=0)
+    if result.not_watched:
+        axs[0].set_xlim(0.0, max(result.last_t, max(iv["end"] for iv in result.not_watched), 1e-3))
+        reasons = sorted({iv["reason"] for iv in result.not_watched})
+        axs[2].text(0.01, 0.97, "NOT WATCHED (hatched): " + ", ".join(reasons), transform=axs[2].transAxes,
+                    va="top", fontsize=8, color="darkorange",
+                    bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
+    legend = "red: λ_max > 0 (friction-noise risk); grey: bus silent; orange hatch: not watched"
+    axs[0].set_title((title + "\n" if title else "") + legend, fontsize=9)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    return path
