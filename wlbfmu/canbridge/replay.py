@@ -66,7 +66,8 @@ class ReplaySettings:
         every rig signal's bandwidth here (10–100 Hz messages of slowly changing load and speed);
         the vibration states are exact at any step (exact discretisation inside the FMU).
     gap : float
-        A silence longer than this is recorded as a gap [s].
+        A silence longer than this is recorded as a gap [s]; a frame jumping forward by more is
+        held until the next frame tells a silence from a timestamp glitch.
     hysteresis : float
         Alarm on when λ_max > +hysteresis, off when λ_max < −hysteresis [1/s].
     publish_every : float
