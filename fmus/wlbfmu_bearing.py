@@ -76,6 +76,7 @@ class WlbfmuBearing(Fmi2Slave):
         self._dirty = False  # an input or parameter changed since the outputs were computed
         self._logged = set()  # (call, value reference) of wrong calls already logged
         self._shown = None  # the operating point whose algebraic outputs are set
+        self._prepared = self._prepared_with = None  # inputs and parameters of the held point
         self._readers = {}  # {(type, value references): attrgetter} of the selections read
         table = Path(self.resources or ".") / TABLE_FILE
         if table.is_file():  # read-only: at build time the resources folder is pythonfmu's temp copy
@@ -182,7 +183,7 @@ class WlbfmuBearing(Fmi2Slave):
         if current_time + step_size == current_time:
             return True  # the step does not move time: nothing changes
         r = self._runtime
-        z0 = r.z.copy()
+        z0 = r.z  # the run time replaces its state vector, never writes into it
         try:
             done = self._advance(current_time, step_size)
         except Exception as exc:  # noqa: BLE001 - the FMI boundary: a raise here is fmi2Fatal
@@ -197,7 +198,12 @@ class WlbfmuBearing(Fmi2Slave):
     def _advance(self, current_time: float, step_size: float):
         """The step proper: True, or why the state cannot be advanced (nothing has been set)."""
         r = self._runtime
-        op = self._prepare()
+        inputs = (self.W, self.n)
+        if inputs == self._prepared and self._checked is self._prepared_with:
+            op = r.held_point  # same inputs and parameters: prepare would return the held point
+        else:
+            op = self._prepare()
+            self._prepared, self._prepared_with = inputs, self._checked
         clamped = op.state.clamped
         if clamped and not self._warned_range:
             lo, hi = r.table.load_range
@@ -352,6 +358,7 @@ class WlbfmuBearing(Fmi2Slave):
         self._real_setters = None
         self._checked = None
         self._shown = None
+        self._prepared = None
         if z is not None and self._runtime is not None:
             self._runtime.z = np.array(z, dtype=float)
             self._runtime.hold(held)

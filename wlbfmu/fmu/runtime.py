@@ -459,6 +459,11 @@ class BearingRuntime:
                      algebraic, regime, all(math.isfinite(x) for x in algebraic))
 
     @property
+    def held_point(self) -> Point:
+        """The held operating point (the last :meth:`prepare` with ``hold``)."""
+        return self._op
+
+    @property
     def held(self) -> tuple | None:
         """The arguments of the held operating point (None before the first), for the FMU state."""
         return self._key
@@ -654,13 +659,13 @@ class BearingRuntime:
             if abs(a - ra) < GRID_SNAP and abs(b - rb) < GRID_SNAP and 0 < m <= exc.n:
                 P9, G9 = self._cache(("fused", m), lambda: self._make_fused(m))
                 u = exc.samples(ra, m + 1)
-                y = P9 @ self.z + (G9 @ u) * q_scale
-                self.z = y[:6].copy()
+                y = P9 @ self.z + (G9 @ u if q_scale == 1.0 else (G9 @ u) * q_scale)
+                self.z = y[:6]  # a view of this step's own vector: never written in place
                 q = float(u[-1]) * q_scale
-                x0, x1, x2 = y[:3].tolist()
-                peak = max(abs(x0), abs(x1), abs(x2)) / bound
+                out = y.tolist()
+                peak = max(abs(out[0]), abs(out[1]), abs(out[2])) / bound
                 if peak <= 1.0:
-                    return y.tolist(), q, peak
+                    return out, q, peak
                 self.saturate(bound)
                 return self.outputs(q), q, peak
         q, peak = self.advance(t, H, q_scale, bound)
