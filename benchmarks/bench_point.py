@@ -270,6 +270,44 @@ def median_split(bearing: Bearing, op: OperatingPoint, repeat: int) -> Split:
 
 
 # ---- report ------------------------------------------------------------------------------------
+#: The rig's programme point of the benchmark: 0.2 MPa (W = p · 2 R_B L = 5120 N), 110 r/min.
+RIG_LOAD_N, RIG_SPEED_RPM = 5120.0, 110.0
+
+
+def model_rows(op: OperatingPoint, repeat: int) -> dict[str, Any]:
+    """Warm medians per deformation model, Table 1 and rig, one FilmProblem per call [s].
+
+    The influence operator of ``ifm`` is built once per configuration and process (cached);
+    its build time is reported apart as ``ifm_setup_s`` (a fresh ``wlbfmu point`` pays it).
+    """
+    import dataclasses
+
+    from solver import ConvergenceError, FilmProblem, OperatingPoint
+    from solver.deformation import _cached
+    from wlbfmu.config import load_config
+
+    out: dict[str, Any] = {}
+    _cached.cache_clear()
+    t0 = time.perf_counter()
+    FilmProblem(load_config(overrides={"bush.deformation": "ifm"}))
+    out["ifm_setup_s"] = time.perf_counter() - t0
+    rig_op = OperatingPoint.from_rpm(RIG_LOAD_N, RIG_SPEED_RPM)
+    for preset, point, prefix in (("table1", op, "warm_median_s"), ("rig", rig_op, "rig_warm_median_s")):
+        base = load_config(preset=preset)
+        for model in ("winkler", "ifm"):
+            b = base.with_(bush=dataclasses.replace(base.bush, deformation=model))
+            key = f"{prefix}_{model}"
+            try:
+                out[key] = statistics.median(warm_times(b, point, repeat, reuse=False))
+            except ConvergenceError as exc:
+                out[key] = None
+                out[key.replace("_s_", "_error_")] = str(exc)[:160]
+    default = load_config().bush.deformation
+    out["rig_warm_median_s"] = out[f"rig_warm_median_s_{load_config(preset='rig').bush.deformation}"]
+    out["warm_median_s_default_model"] = out[f"warm_median_s_{default}"]
+    return out
+
+
 def _ms(s: float) -> str:
     return f"{1e3 * s:9.1f}"
 
@@ -385,6 +423,8 @@ def main(argv: list[str] | None = None) -> int:
     warm = statistics.median(fresh)
     warm_reused = statistics.median(reused)
 
+    models = model_rows(op, max(3, args.repeat // 3))
+
     say(_versions())
     say(f"grid: {grid.n_theta} x {grid.y.size} nodes (n_theta x n_axial), "
         f"{grid.n_theta * grid.unknown_rows} unknowns; eccentricity {eq.eccentricity:.4f}, "
@@ -419,11 +459,19 @@ def main(argv: list[str] | None = None) -> int:
         f"Newton iterations of the film solves {sp.tally.newton_iterations} "
         f"(result.reynolds_iterations {eq.reynolds_iterations})")
     say()
+    say(f"{'bush deformation models (warm, same run)':<{w}} {'[s]':>9}")
+    for key, val in models.items():
+        if key.endswith("_s"):
+            say(f"{key:<{w}} {val:9.3f}" if val is not None else f"{key:<{w}} {'failed':>9}   "
+                + str(models.get(key.replace('_s', '_error'), "")))
+    say()
     say("for scale, quoted from the issue (measured there, not here), one point on this grid:")
     for label, sec in ROSS_FIGURES_S:
         say(f"{'  ' + label:<{w}} {sec:9.1f}   s")
 
     out: dict[str, Any] = {
+        **models,
+        "default_deformation": bearing.bush.deformation,
         "warm_median_s": warm,
         "warm_median_reused_problem_s": warm_reused,
         "cold_s": cold.first_call_s,
