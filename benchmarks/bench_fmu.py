@@ -8,7 +8,9 @@
 3. The floor, measured in the same run: a trivial pythonfmu FMU (one input, one output, y = 2x)
    built here, simulated the same way (it records its one output); µs per doStep (set inputs,
    doStep, get outputs) of both through ``FMU2Slave``; and the per-instance cost, time and Python
-   memory kept per instantiate/free cycle over 1000 cycles, of both.
+   memory kept per instantiate/free cycle over 1000 cycles, of both. For recording every output, a
+   second floor: an identity FMU with the bearing's outputs, all recorded
+   (``floor_ratio_all_same_outputs``), which gives fmpy's recorder the same work.
 
 Targets (the issue's): ``floor_ratio`` ≤ 2, ``floor_ratio_all`` ≤ 3. Run from the repository root::
 
@@ -49,6 +51,31 @@ class BenchTrivial(Fmi2Slave):
 
     def do_step(self, current_time, step_size):
         self.y = 2.0 * self.x
+        return True
+'''
+
+#: The floor for recording every output: an identity FMU with the bearing's outputs (same names and
+#: types, from the variable table), so that fmpy's recorder has the same work.
+WIDE = '''
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.enums import Fmi2Initial
+
+OUTPUTS = {outputs!r}
+
+
+class BenchWide(Fmi2Slave):
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.x = 0.0
+        self.register_variable(Real("x", causality=Fmi2Causality.input))
+        for name, kind in OUTPUTS:
+            setattr(self, name, {{"Real": 0.0, "Integer": 0, "Boolean": False}}[kind])
+            extra = {{}} if kind == "Real" else {{"variability": Fmi2Variability.discrete}}
+            self.register_variable({{"Real": Real, "Integer": Integer, "Boolean": Boolean}}[kind](
+                name, causality=Fmi2Causality.output, initial=Fmi2Initial.exact, **extra))
+
+    def do_step(self, current_time, step_size):
+        self.xi = 2.0 * self.x
         return True
 '''
 
@@ -117,17 +144,27 @@ def main() -> None:
     subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(tmp)],
                    check=True, capture_output=True)
     trivial = tmp / "BenchTrivial.fmu"
+    from wlbfmu.fmu.interface import VARIABLES
+
+    wide_script = tmp / "bench_wide.py"
+    wide_outputs = [(v.name, v.type) for v in VARIABLES if v.causality == "output"]
+    wide_script.write_text(WIDE.format(outputs=wide_outputs))
+    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(wide_script), "-d", str(tmp)],
+                   check=True, capture_output=True)
+    wide = tmp / "BenchWide.fmu"
 
     start = {"W": 2500.0, "n": 400.0, "excitation_on": True}
     _simulate(fmu, start, ["xi"])  # first runs: extraction and imports
     _simulate(trivial, {"x": 1.0})
-    walls, walls_all, floors = [], [], []
-    for _ in range(3):  # interleaved, so that a change of machine load hits all three alike
+    _simulate(wide, {"x": 1.0})
+    walls, walls_all, floors, floors_wide = [], [], [], []
+    for _ in range(3):  # interleaved, so that a change of machine load hits all alike
         walls.append(_simulate(fmu, start, ["xi"]))
         walls_all.append(_simulate(fmu, start))
         floors.append(_simulate(trivial, {"x": 1.0}))
-    wall, wall_all, floor = (statistics.median(w) for w in (walls, walls_all, floors))
-    ratio, ratio_all = wall / floor, wall_all / floor
+        floors_wide.append(_simulate(wide, {"x": 1.0}))
+    wall, wall_all, floor, floor_wide = map(statistics.median, (walls, walls_all, floors, floors_wide))
+    ratio, ratio_all, ratio_wide = wall / floor, wall_all / floor, wall_all / floor_wide
     outputs = ["xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta", "a_xi", "a_kappa", "a_zeta",
                "lambda_max", "frequency", "eccentricity", "h_min", "contact_load", "k_c", "friction_torque"]
     us = _us_per_step(fmu, {"W": 2500.0, "n": 400.0}, outputs)
@@ -140,12 +177,17 @@ def main() -> None:
           f"outputs {wall_all:.3f} s = {ratio_all:.2f} x (target <= {TARGET_FLOOR_RATIO_ALL:g}: {met_all})")
     print(f"floor, same run: trivial pythonfmu FMU {floor:.3f} s ({STOP_S / floor:.0f} x real time); "
           f"bearing recording xi {STOP_S / wall:.0f} x real time")
+    print(f"identity FMU with the bearing's {len(wide_outputs)} outputs, all recorded: {floor_wide:.3f} s "
+          f"= {floor_wide / floor:.2f} x the floor (fmpy's recorder); bearing all outputs = "
+          f"{ratio_wide:.2f} x it")
     print(f"FMU2Slave set+doStep+get: bearing {us:.1f} us/step (16 outputs), "
           f"trivial {trivial_us:.1f} us/step (1 output); ratio {us / trivial_us:.2f}")
     print(f"instantiate+free, {CYCLES} cycles: bearing {inst['seconds'] * 1e3:.2f} ms and "
           f"{inst['bytes_per_cycle'] / 1e3:.1f} kB kept per cycle, trivial "
           f"{trivial_inst['seconds'] * 1e3:.2f} ms and {trivial_inst['bytes_per_cycle'] / 1e3:.1f} kB")
     print(json.dumps({"floor_ratio": round(ratio, 2), "floor_ratio_all": round(ratio_all, 2),
+                      "floor_ratio_all_same_outputs": round(ratio_wide, 2),
+                      "floor_wide_s": round(floor_wide, 4),
                       "target_floor_ratio": TARGET_FLOOR_RATIO,
                       "target_floor_ratio_all": TARGET_FLOOR_RATIO_ALL,
                       "wall_s": round(wall, 4), "wall_all_s": round(wall_all, 4), "floor_s": round(floor, 4),
