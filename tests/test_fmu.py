@@ -264,7 +264,7 @@ def test_two_instances_with_different_parameters(bearing_fmu, unzipped):
             s.set(W=7000.0, n=100.0)
             s.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
         lam_a, lam_b = a.get("lambda_max"), b.get("lambda_max")
-        assert lam_b > lam_a  # more friction, less stable (MODEL.md §11), each its own parameter
+        assert lam_b > lam_a  # more friction, less stable (the paper's finding), each its own parameter
         assert a.get("mu_c") == 0.0
         assert b.get("mu_c") == 0.4
     finally:

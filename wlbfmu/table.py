@@ -1,9 +1,9 @@
 """Operating-state tables over (W, n): what the FMU interpolates at run time.
 
-``build_table`` solves the steady point (MODEL.md §1 steps 1–4) at every node of a load × speed
-grid — lines along load at each speed, warm-started, on any executor — and ``save_table`` writes
-it as ``.npz`` (plain arrays plus a JSON metadata string; no pickle). The field order is
-:data:`wlbfmu.fmu.runtime.FIELDS`.
+``build_table`` solves the steady point (film, contact, equilibrium, coefficients) at every node
+of a load × speed grid — lines along load at each speed, warm-started, on any executor — and
+``save_table`` writes it as ``.npz`` (plain arrays plus a JSON metadata string; no pickle). The
+field order is :data:`wlbfmu.fmu.runtime.FIELDS`.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ This file is copied into every FMU's resources (under a module name unique to th
 imported by the pythonfmu slave script in the importing process. It must therefore import
 nothing but the standard library and NumPy.
 
-What it does per communication step (MODEL.md §7–§9):
+What it does per communication step (the 3-DOF model of Eq. 31, driven by the asperity excitation):
 
 1. interpolate the steady operating state (ε, φ, h_min, contact load, k_c, the 8 film
    coefficients, viscous friction) from the table built by ``wlbfmu build`` — monotone cubic
@@ -186,7 +186,7 @@ class OperatingTable:
 
 
 def system_matrices(k, b, kc, phi, mj, mb, ks, delta, mu):
-    """M, C, K of Eq. 31 (MODEL.md §7); c_s = 2 δ sqrt(k_s m_b)."""
+    """M, C, K of Eq. 31; c_s = 2 δ sqrt(k_s m_b)."""
     c, s = math.cos(phi), math.sin(phi)
     cs = 2.0 * delta * math.sqrt(ks * mb)
     M = np.diag([mj, mj, mb])
@@ -200,7 +200,7 @@ def system_matrices(k, b, kc, phi, mj, mb, ks, delta, mu):
 
 
 def forcing(kc, phi, mu):
-    """Force per metre of q on (ξ, κ, ζ): k_c (−cosφ, −(sinφ + μ_c cosφ), cosφ) (MODEL.md §7)."""
+    """Force per metre of q on (ξ, κ, ζ): k_c (−cosφ, −(sinφ + μ_c cosφ), cosφ) (Eq. 31's right-hand side)."""
     c, s = math.cos(phi), math.sin(phi)
     return kc * np.array([-c, -(s + mu * c), c])
 
@@ -276,7 +276,7 @@ def _power(P: np.ndarray, k: int) -> np.ndarray:
         P = P @ P
 
 
-# --- the asperity excitation (MODEL.md §8), the same construction as solver.excitation -------
+# --- the asperity excitation, the same construction as solver.excitation --------------------
 
 
 class Excitation:
