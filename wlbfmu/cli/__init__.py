@@ -1,5 +1,5 @@
 """The ``wlbfmu`` command line: ``demo``, ``point``, ``eig``, ``map``, ``sweep speed``, ``simulate``,
-``build``, ``replay``, ``monitor``, ``config``.
+``calibrate``, ``build``, ``replay``, ``monitor``, ``config``.
 
 Each subcommand is a module with ``add_parser(subparsers, parents)`` and ``run(args) -> int``;
 heavy imports (the numerical core) happen inside ``run``. Exit status: 0 success, 2 usage or
@@ -19,6 +19,7 @@ from wlbfmu import __version__
 
 from . import _common
 from . import build as build_cmd
+from . import calibrate as calibrate_cmd
 from . import config as config_cmd
 from . import demo as demo_cmd
 from . import eig as eig_cmd
@@ -48,8 +49,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     parents = [_common.config_options()]
-    for module in (demo_cmd, point_cmd, eig_cmd, map_cmd, sweep_cmd, simulate_cmd, build_cmd, replay_cmd,
-                   monitor_cmd, config_cmd):
+    for module in (demo_cmd, point_cmd, eig_cmd, map_cmd, sweep_cmd, calibrate_cmd, simulate_cmd, build_cmd,
+                   replay_cmd, monitor_cmd, config_cmd):
         module.add_parser(sub, parents)
     return parser
 
