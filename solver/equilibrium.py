@@ -13,6 +13,7 @@ import logging
 import math
 
 import numpy as np
+import scipy.sparse.linalg as spla
 from scipy.optimize import brentq
 
 from .errors import EquilibriumConvergenceError
@@ -26,6 +27,19 @@ __all__ = ["ocvirk_guess", "solve_equilibrium"]
 
 MAX_STEP = 0.25  # largest Newton step, in units of C
 MAX_BACKTRACK = 6
+# Dry-contact start (soft bushes): position to DRY_XTOL × C, the influence bush's non-local shift
+# to DRY_TOL × σ (a start only; the film solve converges it), searched up to e/C = 50.
+DRY_XTOL = 1e-3
+DRY_TOL = 1e-3
+DRY_MAX_NEWTON = 20
+DRY_MAX_ECCENTRICITY = 50.0
+# Speed continuation of the first film solve when it fails from the dry start: from 4⁶ times
+# below the speed, by factors of 4, refined (square roots) where a stage does not converge in
+# SPEED_STAGE_ITERATIONS (a warm-started stage normally takes 3–8).
+SPEED_RATIO = 4.0
+SPEED_STAGES = 6
+SPEED_RATIO_MIN = 1.05
+SPEED_STAGE_ITERATIONS = 20
 
 
 def ocvirk_guess(bearing: Bearing, op: OperatingPoint) -> np.ndarray:
@@ -36,19 +50,136 @@ def ocvirk_guess(bearing: Bearing, op: OperatingPoint) -> np.ndarray:
     and the thinnest film then lies ahead of the load line, at φ > 0.
     """
     g = bearing.geometry
-    omega = abs(op.speed)
-    if omega == 0.0:
+    if op.speed == 0.0:
         return np.array([0.9 * g.clearance, 0.0])
 
     def load(eps: float) -> float:
-        a = math.pi**2 * (1 - eps**2) + 16 * eps**2
-        return (bearing.lubricant.viscosity * omega * g.radius * g.length**3 * eps * math.sqrt(a)
-                / (4 * g.clearance**2 * (1 - eps**2) ** 2))
+        return _ocvirk_load(bearing, op.speed, eps)
 
     eps = 0.95 if load(0.95) < op.load else brentq(lambda e: load(e) - op.load, 1e-6, 0.95)
     phi = math.atan2(math.pi * math.sqrt(1 - eps**2), 4 * eps)
     phi = phi if op.speed > 0 else -phi
     return eps * g.clearance * np.array([math.cos(phi), math.sin(phi)])
+
+
+def _ocvirk_load(bearing: Bearing, speed: float, eps: float) -> float:
+    """Short-bearing (Ocvirk) load capacity at eccentricity ratio ``eps`` [N]."""
+    g = bearing.geometry
+    a = math.pi**2 * (1 - eps**2) + 16 * eps**2
+    return (bearing.lubricant.viscosity * abs(speed) * g.radius * g.length**3 * eps * math.sqrt(a)
+            / (4 * g.clearance**2 * (1 - eps**2) ** 2))
+
+
+def _ocvirk_saturated(bearing: Bearing, op: OperatingPoint) -> bool:
+    """Whether the short-bearing film cannot carry the load below ε = 0.95 (the start's cap)."""
+    return _ocvirk_load(bearing, op.speed, 0.95) < op.load
+
+
+def _bore_force(pr: FilmProblem, field: np.ndarray) -> np.ndarray:
+    """−∫ field · n dA over the bore [N], as :meth:`FilmState.film_force` integrates p."""
+    g = pr.grid
+    w = field @ g.weights
+    scale = -pr.bearing.geometry.radius * (2.0 * math.pi / g.n_theta)
+    return scale * np.array([np.dot(w, g.cos), np.dot(w, g.sin)])
+
+
+def _dry_contact(pr: FilmProblem, x: np.ndarray, s: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Asperity contact force [N] of the dry bearing (p_h = 0) at journal position ``x`` [m].
+
+    Winkler bush: node by node. Influence bush: Newton on the non-local shift,
+    s − N p_c(h(s)) = 0, with GMRES on I − N D (D = f dp_c/dh, FFT products only).
+    Returns the force and the shift (None for Winkler).
+    """
+    hr = pr.rigid_film(x)
+    zero = np.zeros_like(hr)
+    if pr.influence is None:
+        return _bore_force(pr, pr._local(hr, zero)[1]), None
+    shape = hr.shape
+    s = np.zeros(shape) if s is None else s.copy()
+    for _ in range(DRY_MAX_NEWTON):
+        _, pc, dpc, _ = pr._local(hr + s, zero)
+        psi = s - pr.nonlocal_deformation(pc)
+        if float(np.abs(psi).max()) <= DRY_TOL * pr.sigma:
+            break
+        d = dpc / (1.0 - pr.alpha * dpc)
+        def matvec(v: np.ndarray, d: np.ndarray = d) -> np.ndarray:
+            return v - pr.nonlocal_deformation(d * v.reshape(shape)).ravel()
+
+        op = spla.LinearOperator((psi.size, psi.size), matvec=matvec, dtype=float)
+        ds, _ = spla.gmres(op, -psi.ravel(), rtol=1e-3, atol=0.0, restart=40, maxiter=4)
+        s = s + ds.reshape(shape)
+    return _bore_force(pr, pc), s
+
+
+def dry_contact_guess(pr: FilmProblem, load: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """Journal position at which the asperity contact of the dry bearing alone carries ``load``.
+
+    On the load line (attitude 0): the start for a soft bush, where the film carries a small
+    part of the load at a journal position far beyond the clearance (e/C ≈ 3 on the rig), which
+    the short-bearing start, capped at ε = 0.95, is many Newton steps away from.
+
+    Returns
+    -------
+    position : ndarray (2,) [m]
+    shift : ndarray or None
+        The influence bush's non-local deformation there (a start for the film solve).
+    """
+    C = pr.bearing.geometry.clearance
+    sigma = pr.bearing.surface.roughness
+    state = {"s": None}
+
+    def excess(e: float) -> float:
+        f, state["s"] = _dry_contact(pr, np.array([e, 0.0]), state["s"])
+        return -f[0] - load
+
+    lo = max(0.0, C - 3.0 * sigma)
+    hi = C + 2.0 * sigma
+    while excess(hi) < 0.0:
+        lo, hi = hi, C + 2.0 * (hi - C)
+        if hi > DRY_MAX_ECCENTRICITY * C:
+            raise EquilibriumConvergenceError(
+                f"dry contact start at W={load:g} N: no position up to e/C = {DRY_MAX_ECCENTRICITY:g} "
+                "carries the load", 0, math.inf, None)
+    if excess(lo) >= 0.0:
+        return np.array([lo, 0.0]), state["s"]
+    e = brentq(excess, lo, hi, xtol=DRY_XTOL * C)
+    excess(e)
+    return np.array([e, 0.0]), state["s"]
+
+
+def _film_with_speed_continuation(pr: FilmProblem, x: np.ndarray, speed: float,
+                                  s0: np.ndarray | None) -> tuple[FilmState, int]:
+    """Film at position ``x`` reached by continuation in speed from (nearly) the dry bearing.
+
+    At a speed 4⁶ times lower the film pressure is small and the dry deformation is nearly the
+    solution; each stage starts from the last converged one. A stage that fails is retried at
+    the geometric mean of its speed and the last converged one (down to a ratio of
+    SPEED_RATIO_MIN). Returns the last state (``success`` False if the target was not reached)
+    and the film iterations spent.
+    """
+    ratio = SPEED_RATIO
+    w = speed / ratio**SPEED_STAGES
+    p = None
+    s = s0
+    its = 0
+    done = 0.0
+    st = None
+    while True:
+        trial = pr.solve(x, w, p0=p, s0=s, max_iterations=SPEED_STAGE_ITERATIONS)
+        its += trial.iterations
+        if trial.success:
+            st, p, s, done = trial, trial.p, trial.shift, w
+            if w == speed:
+                return st, its
+            w = speed if abs(w * ratio) >= abs(speed) else w * ratio
+        else:
+            if done == 0.0 or ratio < SPEED_RATIO_MIN:
+                return (st if st is not None else trial), its
+            ratio = math.sqrt(ratio)
+            w = done * ratio
+            if abs(w) >= abs(speed):
+                w = speed
+    return st, its
 
 
 def _residual(st: FilmState, load: float) -> np.ndarray:
@@ -82,7 +213,8 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
     C = bearing.geometry.clearance
     W = op.load
     tol = bearing.tolerances.force
-    p0 = None
+    p0 = s0 = None
+    dry = False
     if guess is not None:
         x = np.array(guess.position, dtype=float)
         ph = guess.film.p_h
@@ -90,9 +222,23 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
             p0 = ph[:, :pr.grid.rows]
     else:
         x = ocvirk_guess(bearing, op)
+        if pr.table.active:
+            # A soft bush: where the dry contact alone needs the journal well beyond the
+            # clearance, the film carries a small share and the dry position is the nearer start.
+            xd, sd = dry_contact_guess(pr, W)
+            if xd[0] > (1.0 + MAX_STEP) * C:
+                x, s0, dry = xd, sd, True
     total_film_its = 0
-    st = pr.solve(x, op.speed, p0=p0)
+    # From the dry start a direct solve either converges quickly or not at all (the speed
+    # continuation below then takes over): do not spend the full iteration budget on it.
+    st = pr.solve(x, op.speed, p0=p0, s0=s0,
+                  max_iterations=SPEED_STAGE_ITERATIONS if s0 is not None or dry else None)
     total_film_its += st.iterations
+    if not st.success and p0 is None and op.speed != 0.0:
+        logger.debug("equilibrium at W=%g N, speed=%g rad/s: first film solve failed, "
+                     "continuation in speed", W, op.speed)
+        st, its = _film_with_speed_continuation(pr, x, op.speed, s0)
+        total_film_its += its
     if not st.success and p0 is not None:
         logger.debug("equilibrium at W=%g N, speed=%g rad/s: warm-started film solve failed, "
                      "solving from the cold start", W, op.speed)
@@ -119,7 +265,7 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
         if n > MAX_STEP * C:
             dx *= MAX_STEP * C / n
         for _ in range(MAX_BACKTRACK + 1):
-            trial = pr.solve(x + dx, op.speed, p0=st.p)
+            trial = pr.solve(x + dx, op.speed, p0=st.p, s0=st.shift)
             total_film_its += trial.iterations
             if not trial.success:
                 trial = pr.solve(x + dx, op.speed)

@@ -52,6 +52,9 @@ GMRES_MAXITER = 400
 MIN_STEP = 1.0 / 64.0
 MERIT_GROWTH = 10.0
 MAX_FILM_CHANGE = 0.5  # as in solver.reynolds: largest change of the film per step, × local film
+# As in solver.reynolds: once a ruptured set comes back (the active-set iteration cycles), the
+# line search turns monotone with this Armijo fraction.
+ARMIJO = 1e-4
 
 
 def h_stencil(problem, p, h, factor, u_half, vel) -> np.ndarray:
@@ -202,6 +205,8 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
     it = 0
     gm_total = 0
     lu = None
+    seen: set[bytes] = set()
+    monotone = False
     while True:
         ev = problem._evaluate(p, hr + s, u_half, vel)
         h, pc, dpc, factor, _, diag, J, Ge, Gv, src, cav, phi, worst = ev
@@ -215,12 +220,16 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
                      res_psi, merit, step, int(np.count_nonzero(cav)))
         if res <= tol or it >= maxit:
             break
-        if p_prev is not None and merit > MERIT_GROWTH * merit_prev and step > MIN_STEP:
+        bound = (1.0 - ARMIJO * step) * merit_prev if monotone else MERIT_GROWTH * merit_prev
+        if p_prev is not None and merit > bound and step > MIN_STEP:
             step *= 0.5
             p = p_prev + step * dp
             s = s_prev + step * ds
             it += 1
             continue
+        key = np.packbits(cav).tobytes()
+        monotone = monotone or key in seen
+        seen.add(key)
         jh = h_stencil(problem, p, h, factor, u_half, vel)
         _hold_ruptured(cav, diag, J, Ge, Gv)
         if scale == 0.0:
