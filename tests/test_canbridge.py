@@ -16,18 +16,17 @@ import threading
 import time
 from pathlib import Path
 
+import can
+import cantools
 import numpy as np
 import pytest
 
-can = pytest.importorskip("can")
-cantools = pytest.importorskip("cantools")
-
-from wlbfmu.canbridge.api import DEFAULT_PARAMS, replay_log  # noqa: E402
-from wlbfmu.canbridge.api import monitor_bus as monitor  # noqa: E402
-from wlbfmu.canbridge.replay import ReplaySettings, _intervals  # noqa: E402
-from wlbfmu.canbridge.runner import FmuRunner  # noqa: E402
-from wlbfmu.cli import main  # noqa: E402
-from wlbfmu.errors import MappingError  # noqa: E402
+from wlbfmu.canbridge.api import DEFAULT_PARAMS, replay_log
+from wlbfmu.canbridge.api import monitor_bus as monitor
+from wlbfmu.canbridge.replay import ReplaySettings, _intervals
+from wlbfmu.canbridge.runner import FmuRunner
+from wlbfmu.cli import main
+from wlbfmu.errors import MappingError
 
 ROOT = Path(__file__).resolve().parents[1]
 RIG = ROOT / "examples" / "rig"

@@ -6,17 +6,15 @@ from __future__ import annotations
 import gc
 import logging
 
+import can
 import pytest
 
-can = pytest.importorskip("can")
-cantools = pytest.importorskip("cantools")
+from wlbfmu.canbridge import api
+from wlbfmu.canbridge.runner import FmuRunner
+from wlbfmu.cli import main
+from wlbfmu.errors import InputError
 
-from wlbfmu.canbridge import api  # noqa: E402
-from wlbfmu.canbridge.runner import FmuRunner  # noqa: E402
-from wlbfmu.cli import main  # noqa: E402
-from wlbfmu.errors import InputError  # noqa: E402
-
-from .can_helpers import BLF, DBC  # noqa: E402
+from .can_helpers import BLF, DBC
 
 
 def _one_line(capsys, caplog) -> str:

@@ -3,20 +3,17 @@ unit spellings. The DBCs are cantools Database objects or DBC text written here.
 
 from __future__ import annotations
 
+import cantools
 import numpy as np
 import pytest
+from cantools.database import Database, Message, Signal
+from cantools.database.conversion import BaseConversion
 
-can = pytest.importorskip("can")
-cantools = pytest.importorskip("cantools")
+from wlbfmu.canbridge.api import replay_log
+from wlbfmu.cli import main
+from wlbfmu.errors import InputError
 
-from cantools.database import Database, Message, Signal  # noqa: E402
-from cantools.database.conversion import BaseConversion  # noqa: E402
-
-from wlbfmu.canbridge.api import replay_log  # noqa: E402
-from wlbfmu.cli import main  # noqa: E402
-from wlbfmu.errors import InputError  # noqa: E402
-
-from .can_helpers import msg  # noqa: E402
+from .can_helpers import msg
 
 
 def _sig(name, start, unit, scale=1.0, **kw):

@@ -8,13 +8,10 @@ import re
 import numpy as np
 import pytest
 
-can = pytest.importorskip("can")
-cantools = pytest.importorskip("cantools")
+from wlbfmu.canbridge.api import replay_log
+from wlbfmu.canbridge.replay import ReplaySettings
 
-from wlbfmu.canbridge.api import replay_log  # noqa: E402
-from wlbfmu.canbridge.replay import ReplaySettings  # noqa: E402
-
-from .can_helpers import DBC, MAPS, good, rig_db  # noqa: E402
+from .can_helpers import DBC, MAPS, good, rig_db
 
 #: Amplitude tolerance: the speed signal's DBC resolution is 0.05 rpm on a 20 rpm amplitude
 #: (0.25 %), and sampling at 100 Hz moves a first-order lag's 1 Hz gain by < 0.1 % from the

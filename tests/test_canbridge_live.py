@@ -8,15 +8,14 @@ import subprocess
 import sys
 import textwrap
 
+import can
 import pytest
 
-can = pytest.importorskip("can")
-cantools = pytest.importorskip("cantools")
 pytest.importorskip("msgpack", reason="python-can's udp_multicast needs msgpack")
 
-from wlbfmu.canbridge.api import monitor_bus  # noqa: E402
+from wlbfmu.canbridge.api import monitor_bus
 
-from .can_helpers import DBC, MAPS, ROOT  # noqa: E402
+from .can_helpers import DBC, MAPS, ROOT
 
 #: Groups and a port of their own, so other runs on this machine (default port 43113) stay apart.
 GROUP_IN, GROUP_OUT, PORT = "239.74.163.21", "239.74.163.22", 43213

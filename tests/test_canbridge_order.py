@@ -6,12 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-can = pytest.importorskip("can")
-cantools = pytest.importorskip("cantools")
+from wlbfmu.canbridge.api import replay_log
 
-from wlbfmu.canbridge.api import replay_log  # noqa: E402
-
-from .can_helpers import DBC, MAPS, msg, rig_db, steady, write_log  # noqa: E402
+from .can_helpers import DBC, MAPS, msg, rig_db, steady, write_log
 
 
 @pytest.fixture(scope="module")

@@ -16,15 +16,12 @@ import random
 import numpy as np
 import pytest
 
-can = pytest.importorskip("can")
-cantools = pytest.importorskip("cantools")
+from wlbfmu.canbridge.api import replay_log
+from wlbfmu.canbridge.replay import ReplaySettings
+from wlbfmu.cli import main
+from wlbfmu.errors import InputError
 
-from wlbfmu.canbridge.api import replay_log  # noqa: E402
-from wlbfmu.canbridge.replay import ReplaySettings  # noqa: E402
-from wlbfmu.cli import main  # noqa: E402
-from wlbfmu.errors import InputError  # noqa: E402
-
-from .can_helpers import BLF, DBC, MAPS, cli_args, good, msg, rig_db, steady, write_log  # noqa: E402
+from .can_helpers import BLF, DBC, MAPS, cli_args, good, msg, rig_db, steady, write_log
 
 #: Exit status of a run in which part of the log was not watched (documented in the README).
 EXIT_NOT_WATCHED = 4

@@ -7,11 +7,7 @@ import json
 import subprocess
 import sys
 
-import pytest
-
-can = pytest.importorskip("can")
-
-from .can_helpers import DBC, MAPS, ROOT, rig_db, steady, write_log  # noqa: E402
+from .can_helpers import DBC, MAPS, ROOT, rig_db, steady, write_log
 
 #: Modules a replay of a .asc log must not import: the numerical core's heavy dependencies
 #: (scipy, numba, the film kernels) and python-can's MF4 support (asammdf, pandas).

@@ -17,11 +17,10 @@ import time
 import zlib
 from pathlib import Path
 
+import can
+import cantools
 import numpy as np
 import pytest
-
-can = pytest.importorskip("can")
-cantools = pytest.importorskip("cantools")
 
 ROOT = Path(__file__).resolve().parents[1]
 RIG = ROOT / "examples" / "rig"
