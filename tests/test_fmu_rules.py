@@ -20,8 +20,8 @@ from fmpy.fmi1 import FMICallException  # noqa: E402
 
 from .test_fmu import Slave  # noqa: E402
 
-#: The paper's divergent corner of the test table (λ_max ≈ +1e3 1/s at 8 kN, 10-50 r/min:
-#: tests/test_fmu.py measures it) and Table 3's stable point.
+#: The divergent corner of the test table (8 kN, 10 r/min: below the table, evaluated at its
+#: edge, λ_max ≈ +8e3 1/s; the test asserts λ_max > 0) and Table 3's stable point.
 UNSTABLE = {"W": 8000.0, "n": 10.0}
 STABLE = {"W": 2500.0, "n": 400.0}
 #: Step lengths from sub-denormal to 11.6 days [s].
@@ -64,10 +64,8 @@ def _step(slave: Slave, t: float, h: float) -> bool:
 
 def test_long_steps_at_an_unstable_point_stay_finite_and_say_saturated(fmu):
     """0.1 s steps at 8 kN, 10 r/min (λ_max > 0), then a stable point: finite throughout."""
-    t = np.array([0.0, 0.5, 0.5, 1.0])
     signal = np.array([(0.0, 8000.0, 10.0), (0.5, 8000.0, 10.0), (0.5, 2500.0, 400.0), (1.0, 2500.0, 400.0)],
                       dtype=[("time", float), ("W", float), ("n", float)])
-    assert t.size == signal.size
     res = simulate_fmu(fmu, stop_time=1.0, output_interval=0.1, input=signal,
                        output=["xi", "v_xi", "a_xi", "lambda_max", "saturated"])
     for name in ("xi", "v_xi", "a_xi", "lambda_max"):
