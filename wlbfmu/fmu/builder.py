@@ -146,10 +146,12 @@ def build_fmu(table: OperatingTable, out: str | Path = "fmus/build", name: str =
         shutil.copy2(Path(__file__).with_name("runtime.py"), runtime)
         interface = stage / f"{module}_interface.py"
         shutil.copy2(Path(__file__).with_name("interface.py"), interface)
+        numerics = stage / f"{module}_numerics.py"
+        shutil.copy2(Path(__file__).with_name("numerics.py"), numerics)
         npz = save_table(table, stage / "wlbfmu_table.npz")
         cmd = [sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(stage / "fmu"),
                "--handle-state", "--serialize-state", str(stage / f"{module}_impl.py"), str(runtime),
-               str(interface), str(npz)]
+               str(numerics), str(interface), str(npz)]
         proc = subprocess.run(cmd, capture_output=True, text=True, cwd=stage, check=False)
         built = stage / "fmu" / f"{name}.fmu"
         if proc.returncode != 0 or not built.is_file():
