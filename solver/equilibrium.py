@@ -265,9 +265,15 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
         if n > MAX_STEP * C:
             dx *= MAX_STEP * C / n
         for _ in range(MAX_BACKTRACK + 1):
-            trial = pr.solve(x + dx, op.speed, p0=st.p, s0=st.shift)
+            trial = pr.solve(x + dx, op.speed, p0=st.p, s0=st.shift,
+                             max_iterations=SPEED_STAGE_ITERATIONS if dry else None)
             total_film_its += trial.iterations
-            if not trial.success:
+            if not trial.success and dry and op.speed != 0.0:
+                # The soft bush's film may stall from a neighbour's pressure (a few nodes at the
+                # gap floor, where the conductance has a kink): the speed continuation does not.
+                trial, its = _film_with_speed_continuation(pr, x + dx, op.speed, st.shift)
+                total_film_its += its
+            elif not trial.success:
                 trial = pr.solve(x + dx, op.speed)
                 total_film_its += trial.iterations
             r_t = _residual(trial, W)

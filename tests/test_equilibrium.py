@@ -102,3 +102,26 @@ def test_inputs_are_not_mutated(default_problem):
     keep = x.copy()
     default_problem.solve(x, 40.0)
     np.testing.assert_array_equal(x, keep)
+
+
+def test_dry_contact_start_carries_the_load():
+    """The soft-bush start: with p_h = 0 (zero speed) the asperities alone carry W there.
+
+    Checked through the film solve at zero speed (no Couette source, so p_h = 0 exactly and the
+    contact force is the bush's own), to the start's position tolerance DRY_XTOL × C times the
+    contact stiffness k_c at that position.
+    """
+    from solver.equilibrium import DRY_XTOL, dry_contact_guess
+    from solver.reynolds import FilmProblem
+    from wlbfmu.config import load_config
+
+    bearing = load_config(preset="rig", overrides={"bush.deformation": "winkler"})
+    problem = FilmProblem(bearing)
+    load = 0.2e6 * 2.0 * bearing.geometry.radius * bearing.geometry.length
+    x, _ = dry_contact_guess(problem, load)
+    st = problem.solve(x, 0.0)
+    assert st.success
+    assert not np.any(st.p)
+    slack = st.contact_stiffness() * DRY_XTOL * bearing.geometry.clearance
+    assert abs(-st.contact_force[0] - load) <= slack
+    assert x[0] > bearing.geometry.clearance  # the rubber bush deforms far beyond C
