@@ -294,6 +294,135 @@ def test_strip_load_against_plane_strain_finite_elements(preset):
     assert fe[2] > STRIP_SIGNIFICANT * peak
 
 
+def _graded(cell, n_sub, n_cells, cap, span):
+    """Grid lines 0 … span: n_sub per cell over n_cells cells (model nodes on lines), then × 1.3."""
+    fine = cell / n_sub
+    lines = list(np.arange(n_cells * n_sub + 1) * fine)
+    step = fine
+    while lines[-1] < span:
+        step = min(step * 1.3, cap)
+        lines.append(lines[-1] + step)
+    return np.array(lines)
+
+
+def _through_thickness(h, top, growth=1.35):
+    """Grid lines 0 … h, fine (top) under the loaded face, growing × growth towards the housing."""
+    lines, step = [h], top
+    while lines[-1] - step > 0.5 * step:
+        lines.append(lines[-1] - step)
+        step = min(step * growth, h / 3)
+    lines.append(0.0)
+    return np.array(lines[::-1])
+
+
+def _blocked_elasticity(basis, E, nu):
+    """Stiffness of isotropic elasticity on a scalar basis, unknowns ordered (u_x, u_y, u_z) blocks.
+
+    K_ij = λ G_ij + μ G_ji + μ δ_ij ΣG_kk with G_ij = ∫ ∂_j φ_b ∂_i φ_a: the same matrix as
+    skfem.models.elasticity.linear_elasticity on ElementVector (checked below), assembled from
+    nine scalar forms, which is ~40 times faster for 20-node hexahedra.
+    """
+    import scipy.sparse as sparse
+    from skfem import BilinearForm, asm
+    from skfem.models.elasticity import lame_parameters
+
+    lam, mu = lame_parameters(E, nu)
+    d = basis.mesh.dim()
+    G = [[asm(BilinearForm(lambda u, v, w, i=i, j=j: u.grad[j] * v.grad[i]), basis) for j in range(d)]
+         for i in range(d)]
+    trace = sum(G[i][i] for i in range(d))
+    return sparse.bmat([[lam * G[i][j] + mu * G[j][i] + (mu if i == j else 0.0) * trace
+                         for j in range(d)] for i in range(d)]).tocsr()
+
+
+def test_blocked_elasticity_is_scikit_fem_linear_elasticity():
+    """Reference: skfem.models.elasticity.linear_elasticity on ElementVector(ElementHexS2)."""
+    from skfem import Basis, ElementHexS2, ElementVector, MeshHex, asm
+    from skfem.models.elasticity import lame_parameters, linear_elasticity
+
+    mesh = MeshHex.init_tensor(np.linspace(0, 1, 4), np.linspace(0, 1.3, 3) ** 1.3, np.linspace(0, 1, 3))
+    E, nu = 2.0, 0.47
+    blocked = _blocked_elasticity(Basis(mesh, ElementHexS2()), E, nu)
+    vector = asm(linear_elasticity(*lame_parameters(E, nu)), Basis(mesh, ElementVector(ElementHexS2())))
+    n = blocked.shape[0] // 3
+    order = np.concatenate([3 * np.arange(n) + i for i in range(3)])  # ElementVector interleaves
+    diff = abs(vector[order][:, order] - blocked).max()
+    assert diff <= ROUNDOFF_RTOL * abs(blocked).max()
+
+
+def _fe_patch(E, nu, h, dx, dy, span=5.0):
+    """3-D FE (20-node hexahedra) of the bonded layer under a 3 × 3-cell patch, unit pressure.
+
+    Quarter domain (symmetry planes x = 0, y = 0), lateral rollers span·h beyond the patch,
+    u = 0 on the housing z = 0. Two elements per cell in x and y over the patch and its
+    neighbours, graded outwards; through the thickness graded from half a cell under the face.
+    Returns the inward face displacement at the model nodes (i Δx, j Δy), i < 4, j < 3 [m/Pa].
+    """
+    import scipy.sparse.linalg as sla
+    from skfem import Basis, ElementHexS2, FacetBasis, LinearForm, MeshHex, asm
+
+    a, b = 1.5 * dx, 1.5 * dy
+    xg = _graded(dx, 2, 4, h / 2, a + span * h)
+    yg = _graded(dy, 2, 3, h / 2, b + span * h)
+    mesh = MeshHex.init_tensor(xg, yg, _through_thickness(h, 0.5 * min(dx, dy)))
+    basis = Basis(mesh, ElementHexS2())
+    n = basis.N
+    K = _blocked_elasticity(basis, E, nu)
+    loaded = mesh.facets_satisfying(lambda x: (x[2] > h * (1 - 1e-9)) & (x[0] < a) & (x[1] < b),
+                                    boundaries_only=True)
+    f = np.zeros(3 * n)
+    f[2 * n:] = asm(LinearForm(lambda v, w: -1.0 * v), FacetBasis(mesh, ElementHexS2(), facets=loaded))
+
+    def dofs(test):
+        return basis.get_dofs(test).all()
+
+    fixed = np.concatenate([
+        *(dofs(lambda x: np.isclose(x[2], 0.0)) + i * n for i in range(3)),
+        dofs(lambda x: np.isclose(x[0], 0.0)), dofs(lambda x: np.isclose(x[0], xg[-1])),
+        dofs(lambda x: np.isclose(x[1], 0.0)) + n, dofs(lambda x: np.isclose(x[1], yg[-1])) + n,
+    ])
+    free = np.setdiff1d(np.arange(3 * n), fixed)
+    u = np.zeros(3 * n)
+    u[free] = sla.splu(K[free][:, free].tocsc()).solve(f[free])
+    out = np.empty((4, 3))
+    for i in range(4):
+        for j in range(3):
+            node = np.flatnonzero(np.isclose(mesh.p[0], i * dx, rtol=0, atol=1e-6 * h)
+                                  & np.isclose(mesh.p[1], j * dy, rtol=0, atol=1e-6 * h)
+                                  & np.isclose(mesh.p[2], h))[0]
+            out[i, j] = -u[2 * n + basis.nodal_dofs[0, node]]
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("preset", PRESETS, ids=PRESET_IDS)
+def test_patch_load_against_3d_finite_elements(preset):
+    """Reference: 3-D finite elements of the layer (scikit-fem, 20-node hexahedra).
+
+    A 3 × 3-cell patch at the mid-plane of each preset's bush on the 160 × 41 grid. Measured on
+    this mesh (two elements per cell): model/FE − 1 = −7e-4 under the patch centre for both
+    presets; at the nodes carrying ≥ 10 % of the peak within 3.4 % (Table 1, two cells out in
+    x) and 2.0 % (rig, one cell out in y). Mesh study (outside the test, as it costs minutes):
+    with four elements per cell in x and y (Table 1, 31884 unknowns) the model agrees within 0.3 %
+    at every node ≥ 10 % of the peak and 2e-5 at the centre; for the rig, four per cell in x
+    (49131 unknowns) moves nothing by more than 0.2 %, four per cell in y (38280 unknowns) brings
+    every node ≥ 10 % of the peak within 0.25 % and the centre to −2e-4. The percent-level
+    differences on this mesh are the FE's own error near the patch edges.
+    """
+    _, E, nu, h, R, L = preset
+    op = _operator(preset, mirror=False)
+    dx, dy = 2.0 * math.pi * R / N_THETA, L / (N_AXIAL - 1)
+    mid = N_AXIAL // 2
+    q = np.zeros((N_THETA, N_AXIAL))
+    q[np.ix_([-1, 0, 1], [mid - 1, mid, mid + 1])] = 1.0  # [Pa]
+    model = op.apply(q)[:4, mid:mid + 3]
+    fe = _fe_patch(E, nu, h, dx, dy)
+    peak = fe[0, 0]
+    significant = np.abs(fe) >= STRIP_SIGNIFICANT * peak
+    np.testing.assert_allclose(model[significant], fe[significant], rtol=FE_RTOL)
+    np.testing.assert_allclose(model, fe, rtol=0, atol=FE_RTOL * peak)
+
+
 # --- 4. reciprocity, linearity, mirror folding -------------------------------------------------
 
 SMALL = (32, 9)  # n_theta, n_axial
