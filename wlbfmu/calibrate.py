@@ -9,10 +9,11 @@ process, local processes or a Dask cluster).
 
 The fit is :func:`scipy.optimize.least_squares` (trust-region reflective, bounds from the free
 keys) on the dimensionless residuals, in normalised coordinates: ``x = ln(p / p0)`` for a
-positive key, ``x = (p − p0) / scale`` otherwise. The Jacobian is by forward differences of
-:data:`FD_STEP` in x, computed in one parallel batch. The uncertainty is the linearised
-``cov = (JᵀJ)⁻¹ s²`` at the solution with ``s² = Σr² / (m − n)`` over the targets that could be
-evaluated.
+positive key, ``x = (p − p0) / scale`` otherwise, both shifted by :data:`X_START`. The
+Jacobian is by forward differences of :data:`FD_STEP` in x, computed in one parallel batch;
+each group is warm-started from its solution at the start. The uncertainty is the linearised
+``cov = (JᵀJ)⁻¹ s²`` at the solution with ``s² = Σr² / (m − n)`` over the targets that could
+be evaluated.
 """
 
 from __future__ import annotations
@@ -48,6 +49,11 @@ __all__ = ["FD_STEP", "CalibrationResult", "Evaluation", "Problem", "TargetOutco
 #: solve converges to far below this, but the contact integral on the grid is only piecewise
 #: smooth in the parameters, and a step of a few per cent averages over its kinks.
 FD_STEP = 0.02
+#: The start's normalised coordinate. Not 0: scipy's trust-region-reflective method sizes its
+#: first trust region by |x0| (and moves a start on a bound inside by ~1e-10, which with x0 = 0
+#: gives a trust region of 1e-10 and a fit that stops at once on xtol); at 1 the first region is
+#: a factor e on a log-space key, and xtol is relative to a coordinate of order 1.
+X_START = 1.0
 #: Relative tolerances of the optimiser (cost, step, gradient): the targets themselves are read
 #: off the paper's figures to a few per cent, so chasing the cost below 1e-3 relative is noise.
 FIT_TOL = 1e-3
@@ -63,31 +69,48 @@ class GroupTask:
     mus: tuple[float | None, ...]
     message: str = ""
     """Non-empty: the bearing could not be built (a trial value out of its range)."""
+    guess: Any = None
+    """A solution of the same group at a nearby parameter vector (a :class:`PointResult`) to
+    start the equilibrium search from; a failed warm start is retried cold."""
 
 
-def evaluate_group(task: GroupTask) -> dict[str, Any] | str:
-    """Solve one group: :func:`wlbfmu.point.point_to_dict` values, ``lambda_max`` and
-    ``frequency_hz`` as ``{mu: value}``; or the message of the failure."""
+def evaluate_group(task: GroupTask) -> tuple[dict[str, Any] | str, Any]:
+    """Solve one group.
+
+    Returns
+    -------
+    values : dict or str
+        :func:`wlbfmu.point.point_to_dict` values with ``lambda_max`` and ``frequency_hz`` as
+        ``{mu: value}``; or the message of the failure.
+    result : PointResult or None
+        The solution (a warm start for the next evaluation of this group).
+    """
     from .point import operating_point, point_modes, point_to_dict
 
     if task.bearing is None:
-        return task.message
+        return task.message, None
     try:
-        result = operating_point(task.load, task.speed, task.bearing)
+        try:
+            result = operating_point(task.load, task.speed, task.bearing, task.guess)
+        except ConvergenceError:
+            if task.guess is None:
+                raise
+            # a warm start can mislead across a regime change: retry from the cold start
+            result = operating_point(task.load, task.speed, task.bearing)
     except ConvergenceError as exc:
-        return f"did not converge: {exc}"
+        return f"did not converge: {exc}", None
     if not result.success:
-        return "did not converge (solver reported no success)"
+        return "did not converge (solver reported no success)", None
     d = point_to_dict(result)
     d["lambda_max"], d["frequency_hz"] = {}, {}
     for mu in task.mus:
         m = point_modes(result, task.bearing, mu)
         d["lambda_max"][mu] = float(m.lambda_max)
         d["frequency_hz"][mu] = float(m.frequency)
-    return d
+    return d, result
 
 
-def _run_group(line: Any) -> dict[str, Any] | str:
+def _run_group(line: Any) -> tuple[dict[str, Any] | str, Any]:
     return evaluate_group(line)
 
 
@@ -144,6 +167,7 @@ class Problem:
     evaluations: int = 0
     point_solves: int = 0
     _cache: dict[tuple, Evaluation] = field(default_factory=dict)
+    _guess: dict[tuple, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         base = config_to_dict(load_config(self.preset, self.config, self.overrides))
@@ -163,14 +187,15 @@ class Problem:
 
     def to_params(self, x: np.ndarray) -> dict[str, float]:
         out = {}
-        for f, xi in zip(self.free, x, strict=True):
+        for f, xi in zip(self.free, np.asarray(x, float) - X_START, strict=True):
             p0 = self.start[f.key]
             out[f.key] = float(p0 * math.exp(xi)) if f.log else float(p0 + xi * self.scale(f))
         return out
 
     def to_x(self, params: dict[str, float]) -> np.ndarray:
-        return np.array([math.log(params[f.key] / self.start[f.key]) if f.log
-                         else (params[f.key] - self.start[f.key]) / self.scale(f) for f in self.free])
+        return X_START + np.array([math.log(params[f.key] / self.start[f.key]) if f.log
+                                   else (params[f.key] - self.start[f.key]) / self.scale(f)
+                                   for f in self.free])
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         lo, hi = [], []
@@ -207,7 +232,7 @@ class Problem:
                     bearing, msg = self._bearing(gkey[2], params), ""
                 except InputError as exc:
                     bearing, msg = None, f"configuration refused: {exc}"
-                tasks.append(GroupTask(bearing, gkey[0], gkey[1], mus, msg))
+                tasks.append(GroupTask(bearing, gkey[0], gkey[1], mus, msg, self._guess.get(gkey)))
                 where.append((k, gkey))
         if tasks:
             progress = self.progress(label) if self.progress else None
@@ -217,8 +242,12 @@ class Problem:
                         time.perf_counter() - t0)
             self.point_solves += len(tasks)
             by_key: dict[tuple, dict[tuple, Any]] = {}
-            for (k, gkey), res in zip(where, results, strict=True):
+            for (k, gkey), (res, solution) in zip(where, results, strict=True):
                 by_key.setdefault(k, {})[gkey] = res
+                if solution is not None and gkey not in self._guess:
+                    # warm starts come from the first solution of the group (the start): one
+                    # fixed guess keeps the evaluations independent of the optimiser's path
+                    self._guess[gkey] = solution
             for k, groups in by_key.items():
                 self._cache[k] = self._outcomes(self.to_params(np.array(k)), groups)
                 self.evaluations += 1
@@ -279,6 +308,8 @@ class CalibrationResult:
     seconds: float
     at_bound: dict[str, str]
     nfev: int = 0
+    derived_before: dict[str, float] = field(default_factory=dict)
+    derived_after: dict[str, float] = field(default_factory=dict)
 
 
 def _uncertainty(problem: Problem, x: np.ndarray, jac: np.ndarray, ev: Evaluation
@@ -325,7 +356,7 @@ def calibrate(problem: Problem, max_nfev: int = 20) -> CalibrationResult:
 
     t0 = time.perf_counter()
     n = len(problem.free)
-    x_start = np.zeros(n)
+    x_start = np.full(n, X_START)
     before = problem.evaluate([x_start], "before")[0]
     if all(o.note for o in before.outcomes):
         raise ConvergenceError("calibration: no target could be evaluated at the start "
@@ -360,7 +391,18 @@ def calibrate(problem: Problem, max_nfev: int = 20) -> CalibrationResult:
     return CalibrationResult(tuple(problem.targets), tuple(problem.free), dict(problem.start), fitted,
                              sigma, sigma_log, corr, before, after, bool(fit.status > 0),
                              str(fit.message), problem.evaluations, problem.point_solves,
-                             time.perf_counter() - t0, at_bound, int(fit.nfev))
+                             time.perf_counter() - t0, at_bound, int(fit.nfev),
+                             derived_groups(problem._bearing((), problem.start)),
+                             derived_groups(problem._bearing((), fitted)))
+
+
+def derived_groups(bearing: Bearing) -> dict[str, float]:
+    """The Greenwood–Williamson groups of a configuration: σβD [-] (0.03–0.05 for most
+    engineering surfaces), σ/β [-] (0.01–0.1 for machined and polymer surfaces) and σ_s/σ."""
+    s = bearing.surface
+    return {"sigma_beta_D": s.roughness * s.asperity_radius * s.asperity_density,
+            "sigma_over_beta": s.roughness / s.asperity_radius,
+            "summit_std_ratio": s.summit_std_ratio}
 
 
 def failed_count(ev: Evaluation) -> int:

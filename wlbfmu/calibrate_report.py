@@ -51,6 +51,8 @@ def summary(result: CalibrationResult, config_path: str | Path | None = None,
         "uncertainty_log": {k: _num(v) for k, v in result.sigma_log.items()},
         "correlations": [[_num(v) for v in row] for row in np.asarray(result.correlations)],
         "at_bound": result.at_bound,
+        "derived_before": result.derived_before,
+        "derived_after": result.derived_after,
         "bounds": {f.key: [_num(f.lo), _num(f.hi)] for f in result.free},
         "targets": targets,
         "met_before": sum(o.met for o in result.before.outcomes),
@@ -176,6 +178,18 @@ def write_report(result: CalibrationResult, path: str | Path, title: str = "Cali
         lines.append(f"| `{f.key}` [{unit}] | {result.start[f.key]:.4g} | {result.fitted[f.key]:.4g} | "
                      f"{_fmt(sig, '.3g')}{extra} | {_fmt(f.lo)} – {_fmt(f.hi)} | "
                      f"{('at the ' + result.at_bound[f.key] + ' bound') if result.at_bound[f.key] else ''} |")
+    if result.derived_after:
+        lines += ["", "Greenwood–Williamson groups (σ = surface.roughness, β = asperity radius, "
+                  "D = asperity density):", ""]
+        ranges = {"sigma_beta_D": (0.03, 0.05), "sigma_over_beta": (0.01, 0.1)}
+        for name, after in result.derived_after.items():
+            rng = ranges.get(name)
+            flag = ""
+            if rng is not None:
+                flag = (f" (typical {rng[0]:g}–{rng[1]:g}" +
+                        ("" if rng[0] <= after <= rng[1] else ": OUTSIDE") + ")")
+            lines.append(f"- {name}: {result.derived_before.get(name, math.nan):.4g} before, "
+                         f"{after:.4g} after{flag}")
     lines += ["", "Uncertainty: linearised, (JᵀJ)⁻¹ s² with s² the residual variance of the targets "
               "that could be evaluated; it says how well the targets pin each value down, "
               "not how right the model is.", "", "## Correlations", ""]

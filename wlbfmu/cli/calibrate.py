@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import shlex
 from typing import Any
 
@@ -17,9 +18,9 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
         description="Fit the --free configuration keys to the [[target]] observations of "
                     "TARGETS.toml by least squares (scipy), in log space for positive keys. "
                     "Writes calibrated.toml (loadable by --config), report.md (before/after per "
-                    "target, fitted values with their uncertainty, correlations) and "
-                    "calibration.png. A target whose point does not converge is reported and "
-                    "scores a large finite residual.",
+                    "target, fitted values with their uncertainty, correlations), "
+                    "calibration.png and summary.json (the --json object). A target whose point "
+                    "does not converge is reported and scores a large finite residual.",
         epilog="example: wlbfmu calibrate examples/calibration/paper_quick.toml "
                "--free surface.summit_std_ratio=0.3:1 --out cal --json",
     )
@@ -57,7 +58,9 @@ def run(args: argparse.Namespace) -> int:
     cfg = write_config(result, out / "calibrated.toml", args.preset, args.config, args.overrides)
     report = write_report(result, out / "report.md", f"Calibration to {spec.path}", command)
     png = plot_calibration(result, out / "calibration.png")
-    d = summary(result, cfg, {"report": str(report), "plot": str(png)})
+    d = summary(result, cfg, {"report": str(report), "plot": str(png),
+                              "summary": str(out / "summary.json")})
+    (out / "summary.json").write_text(json.dumps(d, indent=2, allow_nan=False), encoding="utf-8")
     if args.json:
         print_json(d)
         return 0
