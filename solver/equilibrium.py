@@ -5,6 +5,14 @@ Newton's method on the journal centre (e_ξ, e_κ), in Cartesian coordinates (no
 exact derivative of film + contact force from the linearised film (the same solve that gives
 the water-film coefficients), so the iteration converges quadratically near the solution; steps
 are limited to a fraction of C and backtracked when the force residual grows.
+
+Start. The short-bearing (Ocvirk) position, unless the bush is soft: where the asperity contact
+of the dry bearing alone needs the journal more than MAX_STEP × C beyond the clearance (the
+rig's rubber: e/C ≈ 1.3–4.9), that dry-contact position is the start (the film then carries
+10–25 % of the load, and the balance is one or two Newton steps away). From there the film
+solve may stall (a few nodes at the gap floor, where the conductance has a kink, hold the
+trust-region steps of the film Newton); it is then reached by continuation in speed from
+4⁶ times below, every stage warm-started from the last (:func:`_film_with_speed_continuation`).
 """
 
 from __future__ import annotations
