@@ -355,9 +355,11 @@ class Dynamics:
     bush_coupling : str
         **[A]** The bush row of K (the paper prints two): ``"eq31"`` (−k_c cos φ, 0,
         k_s − k_c cos φ), ``"eq30"`` (−μ_c k_c cos φ, 0, k_s − μ_c k_c cos φ), or ``"passive"``
-        (the normal contact as a spring between journal and bush, k_c u uᵀ with
+        (default: the normal contact as a spring between journal and bush, k_c u uᵀ with
         u = (cos φ, sin φ, cos φ): symmetric and positive semi-definite, only the friction
-        terms non-symmetric; derivation in docs/model.md §7).
+        terms non-symmetric; derivation in docs/model.md §7). Why passive: with Eq. 31's row
+        the bush diverges without any friction once k_c cos φ > k_s (7–8 kN on Table 1), which
+        the paper's Fig. 9 contradicts; ``"eq31"`` reproduces Eq. 39–40 most closely.
     """
 
     journal_mass: float = 50.0
@@ -365,7 +367,7 @@ class Dynamics:
     support_stiffness: float = 5.18e9
     damping_ratio: float = 0.01
     friction: float = 0.2
-    bush_coupling: str = "eq31"
+    bush_coupling: str = "passive"
 
     def __post_init__(self) -> None:
         check_finite("dynamics.journal_mass", self.journal_mass, 0.0, 1e7, lo_open=True, unit="kg")

@@ -31,6 +31,10 @@ import scipy.linalg
 
 from . import _response_jit as rj
 from .errors import InputError, check_finite
+from .params import BUSH_COUPLINGS, Dynamics
+from .stability import contact_forcing
+
+DEFAULT_COUPLING = Dynamics.bush_coupling  # the class default: "passive"
 
 __all__ = [
     "METHODS", "Response", "discretise", "forcing_direction", "run_exact", "run_exact_numpy",
@@ -45,7 +49,8 @@ MAX_STEPS = 10**9
 STEP_COUNT_RTOL = 1e-9
 
 
-def forcing_direction(contact_stiffness: float, attitude: float, friction: float) -> np.ndarray:
+def forcing_direction(contact_stiffness: float, attitude: float, friction: float,
+                      coupling: str = DEFAULT_COUPLING) -> np.ndarray:
     """Force per unit asperity excitation, F_q(t) = f q(t) (MODEL.md §7, Eq. 19–21, 30).
 
     Parameters
@@ -56,17 +61,20 @@ def forcing_direction(contact_stiffness: float, attitude: float, friction: float
         φ [rad].
     friction : float
         μ_c.
+    coupling : str
+        The bush row of K (``Dynamics.bush_coupling``); the forcing is consistent with it.
 
     Returns
     -------
     ndarray (3,)
-        f = k_c (−cosφ, −(sinφ + μ_c cosφ), cosφ) [N/m], on (Δξ, Δκ, Δζ).
+        f [N/m] on (Δξ, Δκ, Δζ): with Eq. 31, k_c (−cosφ, −(sinφ + μ_c cosφ), cosφ).
     """
     kc = check_finite("k_c", contact_stiffness, 0.0, 1e15, unit="N/m")
     phi = check_finite("attitude", attitude, -math.pi, math.pi, unit="rad")
     mu = check_finite("mu_c", friction, 0.0, 2.0)
-    c, s = math.cos(phi), math.sin(phi)
-    return kc * np.array([-c, -(s + mu * c), c])
+    if coupling not in BUSH_COUPLINGS:
+        raise InputError("dynamics.bush_coupling", coupling, " or ".join(map(repr, BUSH_COUPLINGS)))
+    return kc * contact_forcing(coupling, math.cos(phi), math.sin(phi), mu)
 
 
 def state_space(M, C, K, force):

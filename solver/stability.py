@@ -16,7 +16,17 @@ from .errors import InputError, check_finite
 from .params import Dynamics
 from .results import PointResult
 
-__all__ = ["LundThreshold", "Modes", "lund_threshold", "modes", "point_modes", "system_matrices"]
+__all__ = ["LundThreshold", "Modes", "contact_block", "contact_forcing", "lund_threshold", "modes",
+           "point_modes", "system_matrices"]
+
+
+def contact_forcing(coupling: str, c: float, s: float, mu: float) -> np.ndarray:
+    """Force per unit k_c and unit asperity excitation q on (ξ, κ, ζ) [-].
+
+    Eq. 31: (−cos φ, −(sin φ + μ_c cos φ), cos φ) (Eq. 19–21, 30); in general minus the ξ column
+    of :func:`contact_block`, since q enters the gap as the vertical approach ξ + ζ does.
+    """
+    return -contact_block(coupling, c, s, mu)[:, 0]
 
 
 def system_matrices(k: np.ndarray, b: np.ndarray, contact_stiffness: float, attitude: float,
@@ -53,11 +63,11 @@ def system_matrices(k: np.ndarray, b: np.ndarray, contact_stiffness: float, atti
     M = np.diag([mj, mj, mb])
     C = np.array([[b[0, 0], b[0, 1], 0.0], [b[1, 0], b[1, 1], 0.0], [0.0, 0.0, cs]])
     K = np.array([[k[0, 0], k[0, 1], 0.0], [k[1, 0], k[1, 1], 0.0], [0.0, 0.0, ks]])
-    K += kc * _contact_block(dynamics.bush_coupling, c, s, mu)
+    K += kc * contact_block(dynamics.bush_coupling, c, s, mu)
     return M, C, K
 
 
-def _contact_block(coupling: str, c: float, s: float, mu: float) -> np.ndarray:
+def contact_block(coupling: str, c: float, s: float, mu: float) -> np.ndarray:
     """The contact's part of K per unit k_c, (ξ, κ, ζ), for each bush coupling.
 
     Eq. 31 and Eq. 30 as printed; ``"passive"``: the normal contact as a spring across the gap.
@@ -65,6 +75,9 @@ def _contact_block(coupling: str, c: float, s: float, mu: float) -> np.ndarray:
     δ = (ξ + ζ) cos φ + κ sin φ, so the spring's energy ½ k_c δ² gives k_c u uᵀ with
     u = (cos φ, sin φ, cos φ), symmetric and positive semi-definite; the friction force
     μ_c k_c cos φ (ξ + ζ) on κ is kept as in Eq. 31 (docs/model.md §7).
+
+    The asperity excitation q(t) closes the gap as a vertical approach ξ + ζ does (Eq. 19–21),
+    so its force per unit q is minus the block's ξ column times k_c (:func:`contact_forcing`).
     """
     fr = mu * c
     if coupling == "passive":

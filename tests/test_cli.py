@@ -184,10 +184,18 @@ TABLE3_COEFFS = ROOT / "examples" / "table3_coeffs.json"
     ("0.05", "5", True, -71.2),  # Eq. 39's slow pair is −86.5 ± 26.9j; λ_max is the bush mode here
 ])
 def test_eig_on_table3(mu, phi, stable, lam, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["eig", "--coeffs", str(TABLE3_COEFFS), "--mu", mu, "--phi-deg", phi, "--json"]) == 0
+    # Eq. 39–40 are eigenvalues of Eq. 31's K: reproduced with that bush row, within 10 %
+    assert main(["eig", "--coeffs", str(TABLE3_COEFFS), "--mu", mu, "--phi-deg", phi, "--json",
+                 "--set", "dynamics.bush_coupling=eq31"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["stable"] is stable
-    assert data["lambda_max"] == pytest.approx(lam, rel=0.10)  # issue 3 test 1: within 10 %
+    assert data["bush_coupling"] == "eq31"
+    assert data["lambda_max"] == pytest.approx(lam, rel=0.10)
+    # the default (passive) bush row keeps the paper's verdicts
+    assert main(["eig", "--coeffs", str(TABLE3_COEFFS), "--mu", mu, "--phi-deg", phi, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["bush_coupling"] == "passive"
+    assert data["stable"] is stable
 
 
 def test_eig_human(capsys: pytest.CaptureFixture[str]) -> None:

@@ -80,10 +80,11 @@ LOADS = (500.0, 1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0, 7000.0, 8000.0)
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "measured at 100 r/min: λ_max = −35, −13, −9.5, −6.7, −3.4, +0.9, +47, ~+1000, +3977 1/s "
-    "for 500…8000 N: unstable from ~5 kN upwards, not only in an intermediate range. At high load "
-    "our k_c (6.9e9 N/m at 8 kN) exceeds k_s (5.18e9 N/m), and Eq. 31's k_s − k_c cosφ turns "
-    "negative: a divergence the film damping cannot suppress."))
+    "measured at 100 r/min with the passive bush row (the default): λ_max = −36.8, −11.4, −4.5, "
+    "−3.5, −2.8, −0.0, +2.3, +3.4, +3.4 1/s for 500…8000 N: weakly unstable from 6 kN upwards, "
+    "not only in an intermediate range; the film damping does not close the zone at high load. "
+    "With Eq. 31's row it is +47 … +3977 1/s there: our k_c (4.8e9 N/m at 8 kN) approaches k_s "
+    "(5.18e9 N/m), and k_s − k_c cosφ nearly vanishes."))
 def test_instability_only_at_intermediate_load():
     lam = _loads_line(LOADS, 100.0)
     unstable = np.flatnonzero(lam > 0)
@@ -114,9 +115,20 @@ def test_critical_speed_exists_below_liftoff(fig16_scans):
         assert all(p.lambda_max[0] < 0 for p in scan.points if p.speed > scan.critical[0].speed)
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "measured with the passive bush row (the default, docs/model.md §7), μ_c = 0.2, 160 × 41: "
+    "critical speed 82.6 r/min at 2025 N and 79.6 r/min at 4050 N (lift-off 487 and 1266 r/min), "
+    "both loads weakly unstable (λ_max +0.6 … +4 1/s) below ~90 r/min. With Eq. 31's row it rises, "
+    "18.7 → 49.5 r/min, but at 4050 N only because k_c cos φ > k_s there makes the bush diverge "
+    "without friction (λ_max = +4031 1/s at 10 r/min). Our k_c is 3–10× below the paper's "
+    "(docs/validation.md §14)."))
 def test_critical_speed_rises_with_load(fig16_scans):
     low, high = fig16_scans
     assert high.critical[0].speed > low.critical[0].speed
+
+
+def test_liftoff_speed_rises_with_load(fig16_scans):
+    low, high = fig16_scans
     assert high.liftoff[0].speed > low.liftoff[0].speed
 
 

@@ -27,19 +27,21 @@ B_T3 = np.array([[0.268e8, 0.163e7], [0.163e7, 0.232e6]])
 KC_T3 = 0.481e9
 
 
-def test_system_matrices_and_eigen_match_the_solver():
-    dyn = Dynamics()
+@pytest.mark.parametrize("coupling", ["eq31", "eq30", "passive"])
+def test_system_matrices_and_eigen_match_the_solver(coupling):
+    dyn = Dynamics(bush_coupling=coupling)
     for mu, phi in ((0.3, 0.0), (0.05, math.radians(5))):
         ref = system_matrices(K_T3, B_T3, KC_T3, phi, dyn, mu)
         got = rt.system_matrices(K_T3, B_T3, KC_T3, phi, dyn.journal_mass, dyn.bush_mass,
-                                 dyn.support_stiffness, dyn.damping_ratio, mu)
+                                 dyn.support_stiffness, dyn.damping_ratio, mu, coupling)
         for a, b in zip(ref, got, strict=True):
             np.testing.assert_allclose(b, a, rtol=SAME_ALGEBRA_RTOL)
         tau, lam, _freq = rt.eigen(*got)
         m = modes(*ref)
         np.testing.assert_allclose(tau, m.eigenvalues, rtol=1e-9)
         assert lam == pytest.approx(m.lambda_max, rel=1e-9)
-        np.testing.assert_allclose(rt.forcing(KC_T3, phi, mu), forcing_direction(KC_T3, phi, mu))
+        np.testing.assert_allclose(rt.forcing(KC_T3, phi, mu, coupling),
+                                   forcing_direction(KC_T3, phi, mu, coupling))
 
 
 @pytest.mark.parametrize("scale", [1e-3, 1.0, 10.0, 30.0])

@@ -53,8 +53,9 @@ SEED = 20261214
 
 def _system(case):
     mu, phi = case
-    M, C, K = system_matrices(K_T3, B_T3, KC_T3, phi, Dynamics(), friction=mu)
-    return M, C, K, forcing_direction(KC_T3, phi, mu)
+    # the unstable reference growth rate (+30.1 1/s) is Eq. 31's, as the paper prints it
+    M, C, K = system_matrices(K_T3, B_T3, KC_T3, phi, Dynamics(bush_coupling="eq31"), friction=mu)
+    return M, C, K, forcing_direction(KC_T3, phi, mu, "eq31")
 
 
 @pytest.fixture(scope="module")
@@ -71,9 +72,12 @@ def _rel(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def test_forcing_direction_and_state_space():
     mu, phi = STABLE
-    f = forcing_direction(KC_T3, phi, mu)
+    f = forcing_direction(KC_T3, phi, mu, "eq31")
     c, s = math.cos(phi), math.sin(phi)
-    np.testing.assert_allclose(f, KC_T3 * np.array([-c, -(s + mu * c), c]), rtol=1e-15)
+    np.testing.assert_allclose(f, KC_T3 * np.array([-c, -(s + mu * c), c]), rtol=1e-15)  # Eq. 30-31
+    # passive: q closes the gap as ξ + ζ does, δ = (ξ + ζ + q) cos φ + κ sin φ (docs/model.md §7)
+    fp = forcing_direction(KC_T3, phi, mu, "passive")
+    np.testing.assert_allclose(fp, KC_T3 * np.array([-c * c, -(c * s + mu * c), -c * c]), rtol=1e-15)
     M, C, K, _ = _system(STABLE)
     A, b = state_space(M, C, K, f)
     np.testing.assert_array_equal(A[:3, :3], 0.0)

@@ -18,6 +18,9 @@ B_T3 = np.array([[0.268e8, 0.163e7], [0.163e7, 0.232e6]])
 KC_T3 = 0.481e9
 LOW_MODE_RTOL = 0.10  # issue 3 test 1: low modes within 10 % of Eq. 39–40
 
+# Eq. 39–40 are the paper's eigenvalues of Eq. 31's K: checked with that bush row as printed.
+EQ31 = Dynamics(bush_coupling="eq31")
+
 
 def _low(tau: np.ndarray) -> np.ndarray:
     """Eigenvalues slower than 1e4 1/s and outside the bush mode (|Im| < 1000)."""
@@ -26,7 +29,7 @@ def _low(tau: np.ndarray) -> np.ndarray:
 
 def test_mu_03_unstable_at_phi_0():
     """Eq. 40 (μ_c = 0.3): real low modes −2596.9, −167.3, +29.4; fitted at φ = 0° (MODEL.md §7)."""
-    M, C, K = system_matrices(K_T3, B_T3, KC_T3, 0.0, Dynamics(), friction=0.3)
+    M, C, K = system_matrices(K_T3, B_T3, KC_T3, 0.0, EQ31, friction=0.3)
     m = modes(M, C, K)
     assert not m.stable
     low = np.sort(_low(m.eigenvalues).real)
@@ -36,7 +39,7 @@ def test_mu_03_unstable_at_phi_0():
 
 def test_mu_005_stable_at_phi_5():
     """Eq. 39 (μ_c = 0.05): −2556.4, −86.5 ± 26.9j; fitted at φ = 5° (MODEL.md §7)."""
-    M, C, K = system_matrices(K_T3, B_T3, KC_T3, math.radians(5.0), Dynamics(), friction=0.05)
+    M, C, K = system_matrices(K_T3, B_T3, KC_T3, math.radians(5.0), EQ31, friction=0.05)
     m = modes(M, C, K)
     assert m.stable
     low = _low(m.eigenvalues)
@@ -51,13 +54,13 @@ def test_mu_005_stable_at_phi_5():
 def test_verdicts_hold_for_phi_0_to_5(phi_deg):
     """MODEL.md §7: stable at μ_c = 0.05, unstable at 0.3, for any φ in 0–5°."""
     for mu, stable in ((0.05, True), (0.3, False)):
-        m = modes(*system_matrices(K_T3, B_T3, KC_T3, math.radians(phi_deg), Dynamics(), friction=mu))
+        m = modes(*system_matrices(K_T3, B_T3, KC_T3, math.radians(phi_deg), EQ31, friction=mu))
         assert m.stable is stable
 
 
 def test_journal_film_mode_is_the_fast_real_root():
     """−536949.5 1/s of Eq. 39–40 ≈ −b_ξξ/m_j = −536000 (MODEL.md §9)."""
-    m = modes(*system_matrices(K_T3, B_T3, KC_T3, 0.0, Dynamics(), friction=0.05))
+    m = modes(*system_matrices(K_T3, B_T3, KC_T3, 0.0, EQ31, friction=0.05))
     fastest = m.eigenvalues.real.min()
     assert fastest == pytest.approx(-536949.5, rel=0.01)
 

@@ -51,8 +51,12 @@ def test_mu_sweep_reuses_the_film_solution(coarse_bearing):
     for i, mu in enumerate(mus):
         ref = point_modes(p, coarse_bearing.dynamics, mu).lambda_max
         assert rec.lambda_max[i] == pytest.approx(ref, abs=LAMBDA_ATOL)
-    # and larger μ_c is more unstable here (MODEL.md §11, first finding)
-    assert np.all(np.diff(rec.lambda_max) > 0)
+    # and larger μ_c raises the risk here (the paper's first finding, docs/model.md §11): from
+    # μ_c = 0.1 on, λ_max rises with μ_c and ends unstable. Not from 0: with the passive bush row
+    # the least-stable mode at μ_c = 0 is another one, damped a little more by a small friction
+    # (measured on this coarse grid: −58.1, −68.0, −25.1, −2.3, +12.0 1/s for μ_c = 0 … 0.4).
+    assert np.all(np.diff(rec.lambda_max[1:]) > 0)
+    assert rec.lambda_max[-1] > 0.0 > rec.lambda_max[0]
 
 
 def test_failed_point_is_kept_and_flagged():

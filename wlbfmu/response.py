@@ -79,8 +79,9 @@ def point_response(load_N: float, speed_rpm: float, bearing: Bearing | None = No
     kc, phi = point.contact_stiffness, point.equilibrium.attitude
     M, C, K = system_matrices(c.k, c.b, kc, phi, bearing.dynamics, mu_c)
     every = max(1, round(1.0 / (output_rate * dt)))
-    resp = simulate(M, C, K, forcing_direction(kc, phi, mu_c), exc.q_closed, exc.spec.rate, dt=dt,
-                    method=method, every=every, duration=duration)
+    force = forcing_direction(kc, phi, mu_c, bearing.dynamics.bush_coupling)
+    resp = simulate(M, C, K, force, exc.q_closed, exc.spec.rate, dt=dt, method=method, every=every,
+                    duration=duration)
     return PointResponse(point, mu_c, exc, resp)
 
 

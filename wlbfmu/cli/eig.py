@@ -15,7 +15,8 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
     """Register the subcommand."""
     p = sub.add_parser(
         "eig", parents=parents, help="complex eigenvalues from given film coefficients and k_c",
-        description="Eigen-analysis of Eq. 31 from coefficients in the layout of `wlbfmu point "
+        description="Eigen-analysis of M, C, K (Eq. 31; the bush row as dynamics.bush_coupling) "
+                    "from coefficients in the layout of `wlbfmu point "
                     "--json` (keys k [N/m], b [N*s/m], k_c [N/m], attitude_deg), so Table 3 can "
                     "be checked by hand. Masses, k_s and the damping ratio come from the "
                     "configuration (--preset/--config/--set).",
@@ -83,7 +84,8 @@ def run(args: argparse.Namespace) -> int:
     phi_deg = _number(d, "attitude_deg", args.coeffs, args.phi_deg)
     mu = args.mu if args.mu is not None else float(d.get("mu") or bearing.dynamics.friction)
     m = modes(*system_matrices(k, b, kc, math.radians(phi_deg), bearing.dynamics, mu))
-    out = {"attitude_deg": phi_deg, "k_c": kc, **modes_to_dict(m, mu),
+    out = {"attitude_deg": phi_deg, "k_c": kc, "bush_coupling": bearing.dynamics.bush_coupling,
+           **modes_to_dict(m, mu),
            "damping_ratios": [float(z) for z in m.damping_ratios],
            "frequencies_hz": [float(f) for f in m.frequencies],
            "units": {"attitude_deg": "deg", "k_c": "N/m", "mu": "-", "eigenvalues": "1/s",
@@ -95,7 +97,8 @@ def run(args: argparse.Namespace) -> int:
 
     rows = [("attitude", f"{phi_deg:g}", "deg"), ("k_c", f"{kc:.3e}", "N/m"), *modes_rows(out)]
     width = max(len(r[0]) for r in rows)
-    print(f"eigen-analysis of {args.coeffs} (Eq. 31, m_j = {bearing.dynamics.journal_mass:g} kg, "
+    print(f"eigen-analysis of {args.coeffs} (bush row {bearing.dynamics.bush_coupling}, "
+          f"m_j = {bearing.dynamics.journal_mass:g} kg, "
           f"m_b = {bearing.dynamics.bush_mass:g} kg, k_s = {bearing.dynamics.support_stiffness:.3g} N/m)")
     for label, value, unit in rows:
         print(f"  {label:<{width}}  {value:<24} {unit}".rstrip())

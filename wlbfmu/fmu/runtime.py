@@ -127,6 +127,11 @@ class OperatingTable:
             return cls(z["loads"], z["speeds"], z["data"], meta)
 
     @property
+    def coupling(self) -> str:
+        """The bush row of K of the build configuration (tables older than the option: eq31)."""
+        return str(self.meta.get("dynamics", {}).get("bush_coupling", "eq31"))
+
+    @property
     def load_range(self) -> tuple[float, float]:
         return float(self.loads[0]), float(self.loads[-1])
 
@@ -153,24 +158,42 @@ class OperatingTable:
 # --- the 3-DOF model ---------------------------------------------------------------------------
 
 
-def system_matrices(k, b, kc, phi, mj, mb, ks, delta, mu):
-    """M, C, K of Eq. 31; c_s = 2 δ sqrt(k_s m_b)."""
+#: The bush rows of K the run time knows (the library's ``Dynamics.bush_coupling``).
+COUPLINGS = ("eq31", "eq30", "passive")
+
+
+def contact_block(coupling, c, s, mu):
+    """The contact's part of K per unit k_c on (ξ, κ, ζ): twin of solver.stability.contact_block.
+
+    eq31 and eq30 as the paper prints them; passive: k_c u uᵀ with u = (cos φ, sin φ, cos φ)
+    plus the friction μ_c cos φ on κ (docs/model.md §7). The FMU carries no solver, hence the twin.
+    """
+    fr = mu * c
+    if coupling == "passive":
+        return np.array([[c * c, c * s, c * c], [c * s + fr, s * s, c * s + fr], [c * c, c * s, c * c]])
+    if coupling not in COUPLINGS:
+        raise ValueError(f"bush coupling {coupling!r} is not one of {COUPLINGS}")
+    bush = c if coupling == "eq31" else mu * c
+    return np.array([[c, 0.0, c], [s + fr, 0.0, s + fr], [-bush, 0.0, -bush]])
+
+
+def system_matrices(k, b, kc, phi, mj, mb, ks, delta, mu, coupling="eq31"):
+    """M, C, K of Eq. 31 (or the build's bush coupling); c_s = 2 δ sqrt(k_s m_b)."""
     c, s = math.cos(phi), math.sin(phi)
     cs = 2.0 * delta * math.sqrt(ks * mb)
     M = np.diag([mj, mj, mb])
     C = np.array([[b[0][0], b[0][1], 0.0], [b[1][0], b[1][1], 0.0], [0.0, 0.0, cs]])
-    K = np.array([
-        [k[0][0] + kc * c, k[0][1], kc * c],
-        [k[1][0] + kc * s + mu * kc * c, k[1][1], kc * s + mu * kc * c],
-        [-kc * c, 0.0, ks - kc * c],
-    ])
+    K = np.array([[k[0][0], k[0][1], 0.0], [k[1][0], k[1][1], 0.0], [0.0, 0.0, ks]])
+    K += kc * contact_block(coupling, c, s, mu)
     return M, C, K
 
 
-def forcing(kc, phi, mu):
-    """Force per metre of q on (ξ, κ, ζ): k_c (−cosφ, −(sinφ + μ_c cosφ), cosφ) (Eq. 31's right-hand side)."""
-    c, s = math.cos(phi), math.sin(phi)
-    return kc * np.array([-c, -(s + mu * c), c])
+def forcing(kc, phi, mu, coupling="eq31"):
+    """Force per metre of q on (ξ, κ, ζ): −k_c times the ξ column of the contact block.
+
+    With Eq. 31: k_c (−cosφ, −(sinφ + μ_c cosφ), cosφ) (Eq. 31's right-hand side).
+    """
+    return -kc * contact_block(coupling, math.cos(phi), math.sin(phi), mu)[:, 0]
 
 
 def eigen(M, C, K):
@@ -297,14 +320,15 @@ class BearingRuntime:
         k = ((v["k_xx"], v["k_xk"]), (v["k_kx"], v["k_kk"]))
         b = ((v["b_xx"], v["b_xk"]), (v["b_kx"], v["b_kk"]))
         kc, phi = max(v["k_c"], 0.0), v["attitude"]
-        M, C, K = system_matrices(k, b, kc, phi, mj, mb, ks, delta, mu)
+        coupling = self.table.coupling
+        M, C, K = system_matrices(k, b, kc, phi, mj, mb, ks, delta, mu, coupling)
         tau, lam, freq = eigen(M, C, K)
         Minv = 1.0 / np.diag(M)
         A = np.zeros((6, 6))
         A[:3, 3:] = np.eye(3)
         A[3:, :3] = -Minv[:, None] * K
         A[3:, 3:] = -Minv[:, None] * C
-        f = forcing(kc, phi, mu)
+        f = forcing(kc, phi, mu, coupling)
         bvec = np.concatenate([np.zeros(3), Minv * f])
         # friction: film shear plus boundary friction μ_c on the asperity contact load
         meta = self.table.meta
