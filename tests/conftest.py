@@ -1,4 +1,8 @@
-"""Shared fixtures: configurations and solved points reused across test modules."""
+"""Shared fixtures: configurations and solved points reused across test modules.
+
+Two tiers: ``python -m pytest -q`` runs the fast tier (tests not marked ``slow``);
+``python -m pytest -q --runslow`` runs everything, as CI does (the README's test command).
+"""
 
 from __future__ import annotations
 
@@ -9,6 +13,21 @@ import pytest
 from solver import Bearing, FilmProblem, OperatingPoint, solve_equilibrium
 
 from .helpers import TABLE3_LOAD, TABLE3_RPM
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption("--runslow", action="store_true", default=False,
+                     help="run the slow tier too (what CI runs): mesh convergence, FE, builds, fuzz")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Deselect the slow tier unless --runslow (or an explicit -m expression) asks for it."""
+    if config.getoption("--runslow") or config.getoption("markexpr"):
+        return
+    slow = [it for it in items if it.get_closest_marker("slow") is not None]
+    if slow:
+        config.hook.pytest_deselected(items=slow)
+        items[:] = [it for it in items if it.get_closest_marker("slow") is None]
 
 
 @pytest.fixture(scope="session")
