@@ -38,8 +38,9 @@ rFFT, O(N log N + N n_y) for N nodes. Cells at the bearing ends are the half cel
 solver's trapezoidal grid. With the mid-plane symmetry the mirrored sources are folded in.
 
 What the flattening costs: for a uniform pressure the curved bush bonded at its outer radius
-(Lamé) and the flat constrained layer differ by about h_1/(2 R_B) (3 % for Table 1, 12 % for the
-rig); ``tests/test_deformation.py`` quotes the Lamé value beside the flat one.
+(Lamé) and the flat constrained layer differ by (h_1/R_B)[1/2 − (1 − 2ν)/(1 − ν)] to first
+order: Lamé is 1.0 % stiffer for Table 1 and 9.0 % more compliant for the rig
+(``tests/test_deformation.py`` checks the sign and size).
 """
 
 from __future__ import annotations
@@ -106,7 +107,7 @@ def layer_compliance(k: np.ndarray, modulus: float, poisson: float, thickness: f
     x = np.exp(-2.0 * s)
     # divide numerator and denominator by cosh 2s = (1 + x²)/(2x)
     sech = 2.0 * x / (1.0 + x * x)
-    tanh = (1.0 - x * x) / (1.0 + x * x)
+    tanh = -np.expm1(-4.0 * s) / (1.0 + x * x)  # 1 − x² without cancellation at small kh
     ratio = (a * tanh - 2.0 * s * sech) / (a + (2.0 * s * s + b) * sech)
     with np.errstate(divide="ignore", invalid="ignore"):
         c = 2.0 * (1.0 - nu * nu) / E * np.where(s > 1e-5, ratio / np.where(s > 0, k, 1.0), 0.0)
