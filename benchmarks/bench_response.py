@@ -1,4 +1,4 @@
-"""Wall time of a 2 s forced response at Δt = 1 µs (MODEL.md §9): exact discretisation vs RK4.
+"""Wall time of a 2 s forced response at Δt = 1 µs (docs/model.md §9): exact discretisation vs RK4.
 
 What it measures, on the paper's Table 3 coefficients in the stable case (μ_c = 0.05, φ = 5°,
 Table 1 masses and support) forced by q(t) from the default :class:`solver.excitation.ExcitationSpec`
@@ -50,11 +50,11 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402  (after the thread pinning above)
 
 TARGET_S = 0.5
-DT = 1e-6  # s, the paper's step (MODEL.md §9)
+DT = 1e-6  # s, the paper's step (docs/model.md §9)
 EVERY = 100  # steps between stored samples
 MU_C = 0.05
 PHI_DEG = 5.0
-# Table 3 of the paper (MODEL.md §7), W = 2500 N, n = 400 r/min
+# Table 3 of the paper (docs/model.md §7), W = 2500 N, n = 400 r/min
 K_T3 = [[0.18e10, 0.561e9], [0.64e8, 0.459e8]]
 B_T3 = [[0.268e8, 0.163e7], [0.163e7, 0.232e6]]
 KC_T3 = 0.481e9

@@ -99,7 +99,8 @@ def markdown(res: dict, models: list[str]) -> str:
         r = res["table3"][m]
         lines.append(f"| {m} | " + (" | ".join(_fmt(r.get(k)) for k in ("k_c", "k_xx", "b_xx"))
                                     if "failed" not in r else "failed | | ") + " |")
-    lines += ["", "Fig. 13 points (2050 N, 200 r/min): contact load [N] / k_c [N/m] / max p_c [MPa] / b_ξξ [N·s/m]",
+    lines += ["", "Fig. 13 points (2050 N, 200 r/min): "
+              "contact load [N] / k_c [N/m] / max p_c [MPa] / b_ξξ [N·s/m]",
               "", "| model | " + " | ".join(f"C = {c} mm" for c in CLEARANCES_MM) + " |",
               "|---|" + "---|" * len(CLEARANCES_MM)]
     paper = ["98.4 / 1.6e9 / 0.12 / 6.57e7", "", "", "", "", "444 / 6.0e9 / 1.06 / —"]
@@ -109,7 +110,8 @@ def markdown(res: dict, models: list[str]) -> str:
         cells = []
         for r in res["fig13"][m]:
             cells.append("failed" if "failed" in r else
-                         f"{_fmt(r['contact_load'])} / {_fmt(r['k_c'])} / {_fmt(r['max_pc'], 1e6)} / {_fmt(r['b_xx'])}")
+                         f"{_fmt(r['contact_load'])} / {_fmt(r['k_c'])} / "
+                         f"{_fmt(r['max_pc'], 1e6)} / {_fmt(r['b_xx'])}")
         lines.append(f"| {m} | " + " | ".join(cells) + " |")
     lines += ["", "Fig. 15 points (4050 N, 400 r/min, μ_c = 0.2): max p_c [MPa] / k_c [N/m] / λ_max [1/s]",
               "", "| model | " + " | ".join(f"θ_gro = {w}°" for w in GROOVES_DEG) + " |",

@@ -5,7 +5,7 @@ Run from anywhere (the package installed)::
     python examples/paper_figures.py --out figures            # full resolution (about 2 min, 2 cores)
     python examples/paper_figures.py --out figures --quick    # coarse grid, few points (CI, ~30 s)
 
-Our reading of the figures (MODEL.md §11 lists the findings they carry):
+Our reading of the figures (docs/model.md §11 lists the findings they carry):
 
 * Fig. 8: time response (velocity, acceleration of ξ, κ, ζ) to q(t), stable and unstable μ_c;
 * Fig. 9: λ_max over load × μ_c at four speeds;

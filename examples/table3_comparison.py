@@ -1,7 +1,7 @@
 """Compare the default bearing at W = 2,500 N, n = 400 r/min with the paper's Table 3.
 
 Run: ``python examples/table3_comparison.py`` (prints a Markdown table: ours, paper, ratio).
-Table 3 of Xiang et al., Friction 14(6): 9441206 (2026), as transcribed in MODEL.md §7.
+Table 3 of Xiang et al., Friction 14(6): 9441206 (2026), as transcribed in docs/model.md §7.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import math
 
 from wlbfmu import load_config, operating_point
 
-# (label, unit, paper value) — MODEL.md §7, Table 3 of the paper
+# (label, unit, paper value) — docs/model.md §7, Table 3 of the paper
 PAPER = {
     "k_ξξ": ("N/m", 0.18e10), "k_ξκ": ("N/m", 0.561e9), "k_κξ": ("N/m", 0.64e8),
     "k_κκ": ("N/m", 0.459e8), "b_ξξ": ("N·s/m", 0.268e8), "b_ξκ": ("N·s/m", 0.163e7),

@@ -1,4 +1,4 @@
-"""Numba kernels of the average Reynolds equation (MODEL.md §4). Private: use ``solver.reynolds``.
+"""Numba kernels of the average Reynolds equation (docs/model.md §4). Private: use ``solver.reynolds``.
 
 Pure-NumPy twins: ``solver.flow_factors`` (the scalar factors) and
 ``solver.reynolds.assemble_numpy`` (the assembly); ``tests/test_kernels.py`` compares them.

@@ -1,4 +1,4 @@
-"""Numba kernels of the linear forced response (MODEL.md §9). Private: use ``solver.response``.
+"""Numba kernels of the linear forced response (docs/model.md §9). Private: use ``solver.response``.
 
 Both march ż = A z + b u(t) for a scalar input u given at the step times t_k = k Δt and taken as
 linear within each step (first-order hold). Pure-NumPy twins: ``solver.response.run_exact_numpy``

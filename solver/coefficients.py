@@ -1,4 +1,4 @@
-"""Water-film stiffness and damping coefficients (MODEL.md §5, Eq. 5–9).
+"""Water-film stiffness and damping coefficients (docs/model.md §5, Eq. 5–9).
 
 ``k_ij = −∂F_i/∂x_j`` and ``b_ij = −∂F_i/∂ẋ_j`` for i, j ∈ {ξ, κ}, at the equilibrium, film force
 only (the asperity contact enters the dynamics through k_c).
@@ -23,7 +23,7 @@ from .reynolds import FilmState
 
 __all__ = ["film_coefficients"]
 
-FD_STEP = 1e-3  # relative step of the finite differences (MODEL.md §5)
+FD_STEP = 1e-3  # relative step of the finite differences (docs/model.md §5)
 # The perturbed solves must resolve force changes of order FD_STEP, far below the 1e-6
 # complementarity tolerance of a plain solve: they are converged to this instead.
 FD_TOLERANCE = 1e-12

@@ -1,4 +1,4 @@
-"""Asperity contact: Kogut–Etsion single asperity and a Gaussian rough surface (MODEL.md §6).
+"""Asperity contact: Kogut–Etsion single asperity and a Gaussian rough surface (docs/model.md §6).
 
 Single asperity of summit radius β pressed by interference ω (Kogut & Etsion 2002/2003, the
 paper's Eq. 10–15)::

@@ -1,4 +1,4 @@
-"""Journal position at which film and contact forces balance the load (MODEL.md §1 step 2).
+"""Journal position at which film and contact forces balance the load (docs/model.md §1 step 2).
 
 Newton's method on the journal centre (e_ξ, e_κ), in Cartesian coordinates (no singularity at
 ε = 0, and ε ≥ 1 is allowed once the bush deforms and the asperities touch). The Jacobian is the
@@ -51,7 +51,7 @@ SPEED_STAGE_ITERATIONS = 20
 
 
 def ocvirk_guess(bearing: Bearing, op: OperatingPoint) -> np.ndarray:
-    """Starting position from the short-bearing (Ocvirk) load capacity (MODEL.md §12).
+    """Starting position from the short-bearing (Ocvirk) load capacity (docs/model.md §12).
 
     ε is capped at 0.95 (the finite, grooved, rough bearing differs; this is only a start).
     The attitude angle follows the sense of rotation: positive speed turns the journal in +θ,

@@ -1,4 +1,4 @@
-"""Asperity excitation q(t) from the US FRA irregularity PSD (MODEL.md §8, Table 2).
+"""Asperity excitation q(t) from the US FRA irregularity PSD (docs/model.md §8, Table 2).
 
 One-sided PSD, **[A]** Ω a *temporal* frequency in Hz (Table 2 labels Ω_c in Hz)::
 
@@ -35,7 +35,7 @@ MAX_SAMPLES = 2**27
 
 @dataclass(frozen=True)
 class ExcitationSpec:
-    """Parameters of the asperity excitation (MODEL.md §8, Table 2).
+    """Parameters of the asperity excitation (docs/model.md §8, Table 2).
 
     Parameters
     ----------
@@ -209,7 +209,7 @@ class Excitation:
 
 
 def asperity_excitation(spec: ExcitationSpec | None = None) -> Excitation:
-    """Synthesise q(t) from the FRA PSD by an inverse FFT (MODEL.md §8).
+    """Synthesise q(t) from the FRA PSD by an inverse FFT (docs/model.md §8).
 
     q(t_n) = Σ_k a_k cos(2π Ω_k t_n + ϕ_k), Ω_k = k/T for k = 1..⌈N/2⌉ − 1. The Nyquist bin
     (k = N/2 for even N) is left empty: a cosine at the Nyquist frequency, sampled, is

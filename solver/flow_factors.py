@@ -1,4 +1,4 @@
-"""Average-flow factors of the Reynolds equation, vectorised (MODEL.md §4).
+"""Average-flow factors of the Reynolds equation, vectorised (docs/model.md §4).
 
 These are the pure-NumPy twins of the scalar kernels in :mod:`solver._film_jit` and the
 reference for its tests. H = h/σ throughout.

@@ -1,4 +1,4 @@
-"""Film geometry: grid, grooves and rigid film thickness (MODEL.md §2–§3).
+"""Film geometry: grid, grooves and rigid film thickness (docs/model.md §2–§3).
 
 Coordinates (fixed once for the whole package)
 ----------------------------------------------
@@ -178,7 +178,7 @@ class FilmGrid:
 
 
 def make_grid(bearing: Bearing) -> FilmGrid:
-    """Build the grid of a configuration (MODEL.md §4; 160 × 41 by default)."""
+    """Build the grid of a configuration (docs/model.md §4; 160 × 41 by default)."""
     g = bearing.grid
     R, L = bearing.geometry.radius, bearing.geometry.length
     dtheta = 2.0 * math.pi / g.n_theta

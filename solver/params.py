@@ -1,9 +1,9 @@
 """Inputs of the bearing model: frozen dataclasses in SI units.
 
-Every assumption that MODEL.md marks **[A]** is a named field here, with its default and the
+Every assumption that docs/model.md marks **[A]** is a named field here, with its default and the
 reason in the field's comment. Nothing in the numerics uses a buried constant instead.
 
-The defaults are the paper's simulation bearing (MODEL.md Table 1); the product layer
+The defaults are the paper's simulation bearing (the paper's Table 1); the product layer
 (``wlbfmu.config``) builds these objects from presets, TOML files and ``--set`` overrides.
 """
 
@@ -72,7 +72,7 @@ class Geometry:
 
 @dataclass(frozen=True)
 class Grooves:
-    """Straight axial grooves with a semi-elliptical bottom (MODEL.md §3, Eq. 24–29).
+    """Straight axial grooves with a semi-elliptical bottom (docs/model.md §3, Eq. 24–29).
 
     Parameters
     ----------
@@ -126,7 +126,7 @@ class Surface:
         the 0.01–0.1 range usual for machined and polymer surfaces.
     asperity_density : float
         **[A]** Summit density D [1/m²]. 2e9 with σ = 1 µm and β = 20 µm gives σβD = 0.04, the
-        middle of the 0.03–0.05 range of MODEL.md §6 (Greenwood–Williamson 1966).
+        middle of the 0.03–0.05 range of docs/model.md §6 (Greenwood–Williamson 1966).
     """
 
     roughness: float = 1.0e-6
@@ -230,7 +230,7 @@ class Lubricant:
 
 @dataclass(frozen=True)
 class Grid:
-    """Finite-difference grid of the film (MODEL.md §4).
+    """Finite-difference grid of the film (docs/model.md §4).
 
     Parameters
     ----------
@@ -259,7 +259,7 @@ class Grid:
 
 @dataclass(frozen=True)
 class FilmModel:
-    """Average-Reynolds options (MODEL.md §4).
+    """Average-Reynolds options (docs/model.md §4).
 
     Parameters
     ----------
@@ -282,7 +282,7 @@ class FilmModel:
 
 @dataclass(frozen=True)
 class ContactModel:
-    """Kogut–Etsion regime bounds (MODEL.md §6).
+    """Kogut–Etsion regime bounds (docs/model.md §6).
 
     Parameters
     ----------
@@ -302,7 +302,7 @@ class ContactModel:
 
 @dataclass(frozen=True)
 class Regime:
-    """**[A]** Lubrication-regime thresholds on the contact load fraction (MODEL.md §1)."""
+    """**[A]** Lubrication-regime thresholds on the contact load fraction (docs/model.md §1)."""
 
     hydrodynamic: float = 1e-3
     boundary: float = 0.9
@@ -322,7 +322,7 @@ class Regime:
 
 @dataclass(frozen=True)
 class Tolerances:
-    """Convergence tolerances (MODEL.md §1: Reynolds 1e-6, forces 1e-4 relative)."""
+    """Convergence tolerances (docs/model.md §1: Reynolds 1e-6, forces 1e-4 relative)."""
 
     reynolds: float = 1e-6
     force: float = 1e-4
@@ -338,7 +338,7 @@ class Tolerances:
 
 @dataclass(frozen=True)
 class Dynamics:
-    """3-DOF journal/bush model parameters (MODEL.md §7, Table 1).
+    """3-DOF journal/bush model parameters (docs/model.md §7, Table 1).
 
     Parameters
     ----------
@@ -404,7 +404,7 @@ class Bearing:
 
     @property
     def composite_modulus(self) -> float:
-        """E_c from 1/E_c = (1 − ν_B²)/E_B + (1 − ν_j²)/E_j [Pa] (MODEL.md §6)."""
+        """E_c from 1/E_c = (1 − ν_B²)/E_B + (1 − ν_j²)/E_j [Pa] (docs/model.md §6)."""
         b, j = self.bush, self.journal
         return 1.0 / ((1 - b.poisson**2) / b.modulus + (1 - j.poisson**2) / j.modulus)
 

@@ -15,7 +15,7 @@ __all__ = ["solve_point"]
 
 def solve_point(bearing: Bearing, op: OperatingPoint, guess: PointResult | None = None,
                 problem: FilmProblem | None = None) -> PointResult:
-    """Solve one operating point (MODEL.md §1 steps 1–4).
+    """Solve one operating point (docs/model.md §1 steps 1–4).
 
     Parameters
     ----------

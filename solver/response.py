@@ -1,4 +1,4 @@
-"""Forced response of the 3-DOF journal/bush model to the asperity excitation (MODEL.md §7, §9).
+"""Forced response of the 3-DOF journal/bush model to the asperity excitation (docs/model.md §7, §9).
 
     M Ẍ + C Ẋ + K X = F(t),   F(t) = f q(t),   f = k_c (−cosφ, −(sinφ + μ_c cosφ), cosφ)
 
@@ -11,11 +11,11 @@ Two integrators, both taking q linear between the step times (first-order hold):
   matrix exponential of Van Loan's augmented matrix (:func:`discretise`). Exact, at any Δt, for an
   input that is linear over each step: when the step grid contains every sample time of q
   (q_rate·Δt = 1/integer), the result does not depend on Δt (to round-off). The fast path.
-* ``"rk4"``: classical Runge–Kutta (the paper's scheme, MODEL.md §9), its test. Explicit: the
+* ``"rk4"``: classical Runge–Kutta (the paper's scheme, docs/model.md §9), its test. Explicit: the
   fast real root near −5.4e5 1/s (b_ξξ/m_j) keeps it stable only for Δt below ~5 µs.
 
 The model is linear: with λ_max > 0 (unstable friction-induced vibration) the response grows
-as e^{λ_max t} without bound (MODEL.md §9). :func:`simulate` says so in ``Response.message`` and
+as e^{λ_max t} without bound (docs/model.md §9). :func:`simulate` says so in ``Response.message`` and
 ``Response.bounded``; if the state overflows to non-finite values the march stops, the output is
 truncated to the last finite sample and ``success`` is False. No NaN is ever returned.
 """
@@ -51,7 +51,7 @@ STEP_COUNT_RTOL = 1e-9
 
 def forcing_direction(contact_stiffness: float, attitude: float, friction: float,
                       coupling: str = DEFAULT_COUPLING) -> np.ndarray:
-    """Force per unit asperity excitation, F_q(t) = f q(t) (MODEL.md §7, Eq. 19–21, 30).
+    """Force per unit asperity excitation, F_q(t) = f q(t) (docs/model.md §7, Eq. 19–21, 30).
 
     Parameters
     ----------
@@ -314,7 +314,7 @@ def simulate(M, C, K, force, q, q_rate: float, dt: float = 1e-6, method: str = "
              x0=None, v0=None, every: int = 1, duration: float | None = None) -> Response:
     """March M Ẍ + C Ẋ + K X = force · q(t) from (x0, v0) at t = 0.
 
-    With λ_max > 0 the linear response grows as e^{λ_max t} without bound (MODEL.md §9): the run
+    With λ_max > 0 the linear response grows as e^{λ_max t} without bound (docs/model.md §9): the run
     still succeeds (``bounded`` is False and ``message`` says so) unless the state overflows to
     non-finite values, which stops the march, truncates the output to the last finite sample and
     sets ``success`` False. Nothing bounds the motion here (no unilateral contact).
@@ -410,7 +410,7 @@ def simulate(M, C, K, force, q, q_rate: float, dt: float = 1e-6, method: str = "
                      f"(λ_max = {lam:+.4g} 1/s); output truncated to the last finite sample")
     elif lam > 0.0:
         notes.append(f"λ_max = {lam:+.4g} 1/s > 0: the linear response grows as e^(λ_max t) without "
-                     f"bound (e-folding time {1.0 / lam:.3g} s, MODEL.md §9)")
+                     f"bound (e-folding time {1.0 / lam:.3g} s, docs/model.md §9)")
     head = f"{'exact discretisation' if method == 'exact' else 'RK4'}: {done} of {steps} steps of {h:g} s"
     return Response(
         t=t_steps[: rows * every : every], displacement=Z[:, :n].copy(),

@@ -1,7 +1,7 @@
 """Result records of the steady solver: frozen dataclasses, SI units.
 
 Axes: ξ along the load (vertical, downward), κ horizontal; 2×2 matrices are laid out
-``[[xx_ξξ, xx_ξκ], [xx_κξ, xx_κκ]]`` with ``k_ij = −∂F_i/∂x_j`` (MODEL.md §5).
+``[[xx_ξξ, xx_ξκ], [xx_κξ, xx_κκ]]`` with ``k_ij = −∂F_i/∂x_j`` (docs/model.md §5).
 """
 
 from __future__ import annotations
@@ -126,7 +126,7 @@ class PointResult:
     coefficients : Coefficients
         Water-film k and b at the equilibrium (fast path).
     contact_stiffness : float
-        k_c, local asperity stiffness integrated over the bore [N/m] (MODEL.md §6).
+        k_c, local asperity stiffness integrated over the bore [N/m] (docs/model.md §6).
     seconds : float
         Wall time of the solve [s].
     viscous_friction : float

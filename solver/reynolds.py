@@ -1,4 +1,4 @@
-"""Mixed-lubrication film at a given journal position and velocity (MODEL.md §3–§4).
+"""Mixed-lubrication film at a given journal position and velocity (docs/model.md §3–§4).
 
 The average Reynolds equation with Patir–Cheng flow factors and the Wu–Zheng contact factor is
 discretised by finite volumes (see :mod:`solver._film_jit`); the bush deforms locally under

@@ -1,7 +1,7 @@
-"""3-DOF journal/bush model and its complex eigenvalues (MODEL.md §7, Eq. 31–37).
+"""3-DOF journal/bush model and its complex eigenvalues (docs/model.md §7, Eq. 31–37).
 
 State X = (Δξ, Δκ, Δζ): journal vertical and horizontal, bush vertical (ζ positive upward).
-K is Eq. 31's (MODEL.md records that Eq. 30's third row carries a stray μ_c). The eigenvalues of
+K is Eq. 31's (Eq. 30's third row differs; the row is an option, docs/model.md §7). The eigenvalues of
 M Ẍ + C Ẋ + K X = 0 come from the equivalent first-order form ż = [[0, I], [−M⁻¹K, −M⁻¹C]] z.
 """
 
@@ -159,7 +159,7 @@ def modes(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> Modes:
 
 
 def point_modes(result: PointResult, dynamics: Dynamics, friction: float | None = None) -> Modes:
-    """Eigen-analysis of a solved operating point (MODEL.md §1 step 5).
+    """Eigen-analysis of a solved operating point (docs/model.md §1 step 5).
 
     Parameters
     ----------
@@ -178,7 +178,7 @@ def point_modes(result: PointResult, dynamics: Dynamics, friction: float | None 
 
 @dataclass(frozen=True)
 class LundThreshold:
-    """Lund's rigid-rotor stability threshold of a journal on the film alone (MODEL.md §12).
+    """Lund's rigid-rotor stability threshold of a journal on the film alone (docs/model.md §12).
 
     Attributes
     ----------
@@ -198,7 +198,7 @@ class LundThreshold:
 def lund_threshold(k: np.ndarray, b: np.ndarray) -> LundThreshold:
     """Lund's threshold from dimensional film coefficients.
 
-    The dimensionless formulas of MODEL.md §12 hold unchanged in dimensional form, with
+    The dimensionless formulas of docs/model.md §12 hold unchanged in dimensional form, with
     ``γ²`` becoming the whirl frequency squared; they are invariant to swapping or mirroring the
     axes, so (ξ, κ) and the short-bearing (x, y) give the same mass.
 

@@ -1,4 +1,4 @@
-"""Sweeps over operating points and design parameters (MODEL.md §1: "stability maps repeat 1–5").
+"""Sweeps over operating points and design parameters (docs/model.md §1: "stability maps repeat 1–5").
 
 The unit of work is a :class:`Line`: an ordered chain of cases solved one after another in one
 process, each warm-started from its predecessor when they share a bearing (continuation), and

@@ -47,7 +47,7 @@ def table3_equilibrium(default_bearing, default_problem):
     return solve_equilibrium(default_bearing, op, problem=default_problem)
 
 
-# --- the bearing FMU (issue 4): one coarse build per session -------------------------------
+# --- the bearing FMU: one coarse build per session ------------------------------------------
 
 #: Grid and table of the test FMU: coarse so the session build takes seconds. The tests compare
 #: the FMU with the library on this same configuration, so resolution does not enter them.

@@ -8,13 +8,13 @@ import numpy as np
 
 from solver import Bearing, Bush, Geometry, Grid, Grooves, Surface
 
-# The paper's Table 3 operating point (MODEL.md §7).
+# The paper's Table 3 operating point (docs/model.md §7).
 TABLE3_LOAD = 2500.0  # N
 TABLE3_RPM = 400.0  # r/min
 
 
 def short_bearing(**grid) -> Bearing:
-    """Smooth, rigid, ungrooved bearing with L/D = 1/8 (the Ocvirk limit of MODEL.md §12)."""
+    """Smooth, rigid, ungrooved bearing with L/D = 1/8 (the Ocvirk limit of docs/model.md §12)."""
     return Bearing(
         geometry=Geometry(radius=45e-3, length=90e-3 / 8, clearance=0.1e-3),
         grooves=Grooves(count=0), surface=Surface(roughness=0.0), bush=Bush(deformation="rigid"),
@@ -28,7 +28,7 @@ def omega(rpm: float) -> float:
 
 
 def ocvirk(eps: float, R: float, L: float, C: float, eta: float, w: float):
-    """Load [N], attitude [deg], dimensionless K = kC/W and B = bCω/W (MODEL.md §12)."""
+    """Load [N], attitude [deg], dimensionless K = kC/W and B = bCω/W (docs/model.md §12)."""
     a = math.pi**2 * (1 - eps**2) + 16 * eps**2
     h0 = 1 / a**1.5
     s = math.sqrt(1 - eps**2)

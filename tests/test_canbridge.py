@@ -1,4 +1,4 @@
-"""CAN bridge (issue 5): replay, virtual-bus round trip, log formats, robustness, socketcan.
+"""CAN bridge: replay, virtual-bus round trip, log formats, robustness, socketcan.
 
 The FMU is the session's test FMU (``bearing_fmu``: Table 1 bearing on a coarse grid, table
 1–8 kN × 20–2000 r/min). The shipped rig log drives it with W from ``BearingLoad.LoadCmd``
@@ -80,7 +80,7 @@ def test_replay_matches_the_fmu_run_directly(shipped, bearing_fmu):
     (a0, b0), (a1, b1) = raw
     assert a0 == pytest.approx(0.0, abs=0.02)
     assert b0 < 68.0 < a1 < b1 < ml.DURATION_S
-    assert (b1 - a1) > (b0 - a0)  # the higher load stays unstable to a higher speed (MODEL.md §11)
+    assert (b1 - a1) > (b0 - a0)  # the higher load stays unstable to a higher speed (docs/model.md §11)
 
 
 def test_injected_frames_are_counted_by_reason(shipped):

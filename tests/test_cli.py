@@ -123,7 +123,7 @@ def test_point_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert data["regime"] in {"hydrodynamic", "mixed", "boundary"}
     assert set(data["units"]) <= POINT_KEYS
     assert data["units"]["k"] == "N/m"
-    assert data["mu"] == 0.2  # the configuration's friction.mu [A] (MODEL.md §3.5 of the paper)
+    assert data["mu"] == 0.2  # the configuration's friction.mu [A] (docs/model.md §3.5 of the paper)
     assert len(data["eigenvalues"]) == 6
     assert all(len(e) == 2 for e in data["eigenvalues"])
     assert data["lambda_max"] == max(e[0] for e in data["eigenvalues"])
@@ -137,7 +137,7 @@ def test_point_mu_option_changes_only_the_eigen_analysis(capsys: pytest.CaptureF
         assert main(["point", "--json", "--load", "6000", "--mu", mu, *COARSE]) == 0
         runs.append(json.loads(capsys.readouterr().out))
     assert runs[0]["k_c"] == runs[1]["k_c"]
-    assert runs[1]["lambda_max"] > runs[0]["lambda_max"]  # more friction, less stable (MODEL.md §11)
+    assert runs[1]["lambda_max"] > runs[0]["lambda_max"]  # more friction, less stable (docs/model.md §11)
 
 
 @needs_solver
@@ -180,7 +180,7 @@ TABLE3_COEFFS = ROOT / "examples" / "table3_coeffs.json"
 
 
 @pytest.mark.parametrize(("mu", "phi", "stable", "lam"), [
-    ("0.3", "0", False, 29.4),  # Eq. 40 (MODEL.md §7 fits φ = 0°)
+    ("0.3", "0", False, 29.4),  # Eq. 40 (docs/model.md §7 fits φ = 0°)
     ("0.05", "5", True, -71.2),  # Eq. 39's slow pair is −86.5 ± 26.9j; λ_max is the bush mode here
 ])
 def test_eig_on_table3(mu, phi, stable, lam, capsys: pytest.CaptureFixture[str]) -> None:
@@ -250,7 +250,7 @@ def test_sweep_speed_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     assert len(data["critical_speed_rpm"]) == len(data["liftoff_speed_rpm"]) == 2
     lift = data["liftoff_speed_rpm"]
     assert all(isinstance(v, float) for v in lift)
-    assert lift[1] > lift[0]  # a higher load lifts off later (MODEL.md §11)
+    assert lift[1] > lift[0]  # a higher load lifts off later (docs/model.md §11)
     assert (tmp_path / "speed_sweep.csv").exists()
     assert (tmp_path / "speed_sweep.png").exists()
 

@@ -1,5 +1,5 @@
 """Water-film coefficients: linearised fast path vs finite differences of the full solve
-(issue 2, test 4; MODEL.md §5)."""
+(docs/model.md §5)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 
 from solver import Bearing, FilmProblem, OperatingPoint, film_coefficients, solve_equilibrium
 
-FD_RTOL = 0.02  # MODEL.md §5: both methods agree within 2 % on the reference cases
+FD_RTOL = 0.02  # docs/model.md §5: both methods agree within 2 % on the reference cases
 FINE_FD_STEP = 1e-4  # a tenth of the standard step: the ruptured set stays put for the small cross terms
 
 
@@ -44,7 +44,7 @@ def test_hydrodynamic_and_mixed_points(load, rpm):
 
 def test_heavy_mixed_point_converges_with_step():
     """At 8000 N, 100 r/min (52 % of W on the asperities) the film is strongly nonlinear:
-    MODEL.md's step (1e-3) misses b_κξ by ~19 %; the difference falls with the step, as a
+    the standard step (1e-3, docs/model.md §5) misses b_κξ by ~19 %; the difference falls with the step, as a
     truncation error must, and is within 2 % at 1e-4."""
     b = Bearing()
     _, st = solve_equilibrium(b, OperatingPoint.from_rpm(8000.0, 100.0), problem=FilmProblem(b))

@@ -13,7 +13,7 @@ from wlbfmu import ConfigError, InputError, config_keys, config_to_dict, load_co
 #: Relative tolerance for values that pass through a unit conversion (degrees, TOML text).
 REL = 1e-12
 
-#: MODEL.md §10 Table 1 (simulation bearing), in config keys and units.
+#: docs/model.md §10 Table 1 (simulation bearing), in config keys and units.
 TABLE1 = {
     "geometry.radius": 45e-3,
     "geometry.length": 90e-3,
@@ -33,7 +33,7 @@ TABLE1 = {
     "dynamics.damping_ratio": 0.01,
 }
 
-#: MODEL.md §10 Table 4 (propulsion test rig), plus the preset's named [A] assumptions.
+#: docs/model.md §10 Table 4 (propulsion test rig), plus the preset's named [A] assumptions.
 RIG = {
     "geometry.radius": 40e-3,
     "geometry.length": 320e-3,
@@ -54,7 +54,7 @@ RIG = {
     "bush.hardness": 5e6,
     "surface.asperity_radius": 50e-6,
 }
-#: σβD of the rig preset ([A], MODEL.md §6 range 0.03–0.05).
+#: σβD of the rig preset ([A], docs/model.md §6 range 0.03–0.05).
 RIG_SIGMA_BETA_D = 0.04
 
 #: Every key the brief requires (besides whole sections such as journal.*, checked below).

@@ -1,4 +1,4 @@
-"""Kogut–Etsion asperity contact and the rough-surface integrals (issue 2, test 5; MODEL.md §6)."""
+"""Kogut–Etsion asperity contact and the rough-surface integrals (docs/model.md §6)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from solver.contact import AsperityModel, rough_surface_integrals, table_eval
 KE_LOAD_JUMP_MAX = 0.11
 KE_STIFFNESS_JUMP_MAX = 0.13
 DERIV_RTOL = 1e-6  # central difference vs analytic stiffness inside one regime
-FIELD_RTOL = 0.01  # issue 2 test 5: contact stiffness vs numerical derivative of the load
+FIELD_RTOL = 0.01  # contact stiffness vs numerical derivative of the load: quadrature and table error
 QUADRATURE_RTOL = 1e-7  # 8 vs 24 Gauss points per σ/4 panel (the far tail, H = 5, sets it)
 TABLE_VALUE_RTOL = 1e-6  # cubic Hermite on a 0.01σ grid: O(Δ⁴) in the value
 TABLE_SLOPE_RTOL = 1e-3  # its derivative, and linear interpolation of k: O(Δ²)

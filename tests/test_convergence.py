@@ -13,7 +13,7 @@ import pytest
 from solver import FilmProblem, OperatingPoint, solve_point
 from wlbfmu.config import load_config
 
-# The load balance the equilibrium is asked for (solver.params.Tolerances.force, MODEL.md §1).
+# The load balance the equilibrium is asked for (solver.params.Tolerances.force, docs/model.md §1).
 FORCE_TOL = 1e-4
 
 PROGRAMME = [(p, n) for p in (0.2, 0.3) for n in (20.0, 40.0, 60.0, 80.0, 110.0, 140.0, 180.0)]

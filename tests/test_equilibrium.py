@@ -1,4 +1,4 @@
-"""Equilibrium over the operating range, warm starts, regimes, bad input (issue 2)."""
+"""Equilibrium over the operating range, warm starts, regimes, bad input."""
 
 from __future__ import annotations
 
@@ -18,13 +18,13 @@ from solver import (
     solve_point,
 )
 
-FORCE_TOL = 1e-4  # MODEL.md §1
+FORCE_TOL = 1e-4  # docs/model.md §1
 
 
 @pytest.mark.parametrize(("load", "rpm"), [(500.0, 2000.0), (8000.0, 2000.0), (500.0, 10.0),
                                            (8000.0, 10.0), (4050.0, 400.0)])
 def test_range_of_the_issue_converges(default_problem, load, rpm):
-    """W = 500–8,000 N at n = 10–2,000 r/min on the default bearing (issue 2)."""
+    """W = 500–8,000 N at n = 10–2,000 r/min on the default bearing (the paper's Table 1 range)."""
     eq, _ = solve_equilibrium(default_problem.bearing, OperatingPoint.from_rpm(load, rpm),
                               problem=default_problem)
     assert eq.success

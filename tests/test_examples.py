@@ -28,7 +28,7 @@ def test_paper_figures_quick(tmp_path: Path) -> None:
 
 
 def test_shaftline_cosim_osp_and_ssp_agree(bearing_fmu, tmp_path: Path) -> None:
-    """6 s of the start-up in libcosim (when installed) and fmpy's SSP master (issue 6 test 2)."""
+    """6 s of the start-up in libcosim (when installed) and fmpy's SSP master."""
     script = ROOT / "examples" / "shaftline_cosim" / "run.py"
     proc = subprocess.run([sys.executable, str(script), "--bearing-fmu", str(bearing_fmu), "--time", "6",
                            "--out", str(tmp_path)], capture_output=True, text=True, timeout=600, check=False)
@@ -51,7 +51,7 @@ def test_shaftline_cosim_osp_and_ssp_agree(bearing_fmu, tmp_path: Path) -> None:
 
 def test_fmpy_startup_script(bearing_fmu, tmp_path: Path) -> None:
     """Up-and-down ramps at three loads: the critical speed exists, rises with load, and the
-    way down mirrors the way up (issue 6 test 1)."""
+    way down mirrors the way up."""
     script = ROOT / "examples" / "fmpy_startup.py"
     proc = subprocess.run([sys.executable, str(script), "--fmu", str(bearing_fmu), "--time", "4", "--out",
                            str(tmp_path)], capture_output=True, text=True, timeout=600, check=False)
@@ -60,7 +60,7 @@ def test_fmpy_startup_script(bearing_fmu, tmp_path: Path) -> None:
     up4, down4 = s["4050.0"]["stable_above_rpm"], s["4050.0"]["unstable_below_rpm"]
     up6 = s["6000.0"]["stable_above_rpm"]
     assert len(up4) == len(down4) == len(up6) == 1
-    assert up6[0] > up4[0]  # the critical speed rises with the load (MODEL.md §11)
+    assert up6[0] > up4[0]  # the critical speed rises with the load (docs/model.md §11)
     # the ramp is sampled at 201 points and fmpy holds inputs for one step: ~1 sample of lag
     assert down4[0] == pytest.approx(up4[0], rel=0.1)
     rows = (tmp_path / "startup.csv").read_text().splitlines()

@@ -1,4 +1,4 @@
-"""Asperity excitation q(t) from the FRA PSD (MODEL.md §8, Table 2)."""
+"""Asperity excitation q(t) from the FRA PSD (docs/model.md §8, Table 2)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The paper's qualitative findings (MODEL.md §11) on the default bearing, each its own test.
+"""The paper's qualitative findings (docs/model.md §11) on the default bearing, each its own test.
 
 Where this model does not reproduce a finding the test is ``xfail(strict=True)`` with the measured
 numbers in its reason: the disagreement is recorded (docs/validation.md §8), not hidden, and the
@@ -146,7 +146,7 @@ def test_hydrodynamic_lambda_nearly_independent_of_speed():
     "measured on the rig preset (5.12 kN, μ_c = 0.298; 7.68 kN, μ_c = 0.271): λ_max ≈ +7900 and "
     "+9000 1/s at every speed from 10 to 400 r/min, contact fraction ≈ 0.88: the soft rubber "
     "(10 MPa) keeps the rig in near-boundary contact and k_c ≫ k_s = 2.2e7 N/m, so Eq. 31 diverges "
-    "at all speeds. The rig's masses, hardness and asperity data are [A] guesses (MODEL.md §10)."))
+    "at all speeds. The rig's masses, hardness and asperity data are [A] guesses (docs/model.md §10)."))
 def test_rig_noise_stops_above_a_critical_speed_rising_with_pressure():
     b = load_config("rig", overrides=["grid.n_theta=64", "grid.n_axial=15"])
     speeds = tuple(np.geomspace(10.0, 400.0, 3) * RPM)

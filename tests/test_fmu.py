@@ -1,7 +1,7 @@
 """The bearing FMU through fmpy: validation, ramp, agreement with the library, the FMU2Slave API.
 
 The FMU comes from tests/conftest.py (``bearing_fmu``: coarse grid, table 1–8 kN × 20–2000 r/min).
-Issue 4, tests 1–5 (test 6, libcosim, is tests/test_fmu_osp.py).
+The OSP/libcosim run is tests/test_fmu_osp.py.
 """
 
 from __future__ import annotations

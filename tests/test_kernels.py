@@ -1,4 +1,4 @@
-"""Numba kernels against their pure-NumPy twins (issue 2, test 7)."""
+"""Numba kernels against their pure-NumPy twins."""
 
 from __future__ import annotations
 

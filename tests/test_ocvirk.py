@@ -1,7 +1,7 @@
-"""Short-bearing (Ocvirk) limit, MODEL.md §12 (Friswell et al., Dynamics of Rotating Machines, 2010).
+"""Short-bearing (Ocvirk) limit, docs/model.md §12 (Friswell et al., Dynamics of Rotating Machines, 2010).
 
 Smooth, rigid, ungrooved bearing with L/D = 1/8. The closed form is half-Sommerfeld; the solver
-uses Reynolds (Swift–Stieber) cavitation, which MODEL.md §12 puts within ~2–4 % in load and ~5 % in
+uses Reynolds (Swift–Stieber) cavitation, which docs/model.md §12 puts within ~2–4 % in load and ~5 % in
 K, B at this L/D for ε = 0.3–0.7 (independent FDM).
 """
 
@@ -16,9 +16,9 @@ from solver import FilmProblem, OperatingPoint, solve_equilibrium
 
 from .helpers import ocvirk, omega, short_bearing
 
-LOAD_TOL = 0.05  # issue 2, test 1: load capacity within 5 %
-ATTITUDE_TOL_DEG = 2.0  # issue 2, test 1
-INVARIANT_TOL = 0.10  # issue 2, test 1: trace and determinant of K and B within 10 %
+LOAD_TOL = 0.05  # finite L/D = 1/8 vs the short-bearing limit: ~2–4 % (docs/model.md §12)
+ATTITUDE_TOL_DEG = 2.0  # the same finite-length and cavitation difference, in attitude
+INVARIANT_TOL = 0.10  # trace and determinant of K and B: ~5 % expected at L/D = 1/8 (docs/model.md §12)
 RPM = 400.0
 
 

@@ -1,4 +1,4 @@
-"""Forced response of the 3-DOF model (MODEL.md §7, §9) on the paper's Table 3 coefficients."""
+"""Forced response of the 3-DOF model (docs/model.md §7, §9) on the paper's Table 3 coefficients."""
 
 from __future__ import annotations
 
@@ -21,11 +21,11 @@ from solver.response import (
 )
 from solver.stability import modes, system_matrices
 
-# Table 3 of the paper (MODEL.md §7), W = 2500 N, n = 400 r/min (as in tests/test_stability.py)
+# Table 3 of the paper (docs/model.md §7), W = 2500 N, n = 400 r/min (as in tests/test_stability.py)
 K_T3 = np.array([[0.18e10, 0.561e9], [0.64e8, 0.459e8]])
 B_T3 = np.array([[0.268e8, 0.163e7], [0.163e7, 0.232e6]])
 KC_T3 = 0.481e9
-STABLE = (0.05, math.radians(5.0))  # (μ_c, φ): stable, MODEL.md §7
+STABLE = (0.05, math.radians(5.0))  # (μ_c, φ): stable, docs/model.md §7
 UNSTABLE = (0.3, 0.0)  # λ_max ≈ +30 1/s
 
 Q_RATE = 10e3  # Hz, Table 2
@@ -139,7 +139,7 @@ def test_rk4_converges_to_exact_at_fourth_order(q_short):
 def test_unstable_growth_rate_matches_lambda_max(method, dt, every):
     M, C, K, f = _system(UNSTABLE)
     lam = modes(M, C, K).lambda_max
-    assert lam == pytest.approx(30.1, rel=0.01)  # MODEL.md §7 (φ = 0°, μ_c = 0.3)
+    assert lam == pytest.approx(30.1, rel=0.01)  # docs/model.md §7 (φ = 0°, μ_c = 0.3)
     q = np.zeros(round(0.5 * Q_RATE) + 1)  # free response over 0.5 s
     r = simulate(M, C, K, f, q, Q_RATE, dt=dt, method=method, x0=[1e-6, 0.0, 0.0], every=every)
     assert r.success

@@ -1,4 +1,4 @@
-"""Film solve: complementarity, invariants of MODEL.md §2, convergence data (issue 2, tests 3, 6)."""
+"""Film solve: complementarity, invariants of docs/model.md §2, convergence data."""
 
 from __future__ import annotations
 
@@ -20,8 +20,8 @@ from solver.reynolds import assemble_numpy
 
 from .helpers import TABLE3_LOAD, TABLE3_RPM, omega, short_bearing
 
-RESIDUAL_TOL = 1e-6  # MODEL.md §1: Reynolds tolerance (relative to the source terms)
-FORCE_TOL = 1e-4  # MODEL.md §1: force balance, relative to W
+RESIDUAL_TOL = 1e-6  # docs/model.md §1: Reynolds tolerance (relative to the source terms)
+FORCE_TOL = 1e-4  # docs/model.md §1: force balance, relative to W
 # A half-cell shift of the grid re-samples the groove edges (a 10.5° groove spans 4.7 cells):
 # a discretisation-size change. Measured: ε 0.3 %, φ 0.66° (the journal centre moves 1.1 % of C),
 # k_ξξ 1 %.

@@ -1,4 +1,4 @@
-"""3-DOF eigenvalues from the paper's Table 3 coefficients (MODEL.md §7; Eq. 39–40)."""
+"""3-DOF eigenvalues from the paper's Table 3 coefficients (docs/model.md §7; Eq. 39–40)."""
 
 from __future__ import annotations
 
@@ -12,11 +12,11 @@ from solver.stability import lund_threshold, modes, system_matrices
 
 from .helpers import ocvirk, omega, short_bearing
 
-# Table 3 of the paper (MODEL.md §7), W = 2500 N, n = 400 r/min
+# Table 3 of the paper (docs/model.md §7), W = 2500 N, n = 400 r/min
 K_T3 = np.array([[0.18e10, 0.561e9], [0.64e8, 0.459e8]])
 B_T3 = np.array([[0.268e8, 0.163e7], [0.163e7, 0.232e6]])
 KC_T3 = 0.481e9
-LOW_MODE_RTOL = 0.10  # issue 3 test 1: low modes within 10 % of Eq. 39–40
+LOW_MODE_RTOL = 0.10  # low modes vs Eq. 39–40: φ is not printed, so no φ fits all to better
 
 # Eq. 39–40 are the paper's eigenvalues of Eq. 31's K: checked with that bush row as printed.
 EQ31 = Dynamics(bush_coupling="eq31")
@@ -28,7 +28,7 @@ def _low(tau: np.ndarray) -> np.ndarray:
 
 
 def test_mu_03_unstable_at_phi_0():
-    """Eq. 40 (μ_c = 0.3): real low modes −2596.9, −167.3, +29.4; fitted at φ = 0° (MODEL.md §7)."""
+    """Eq. 40 (μ_c = 0.3): real low modes −2596.9, −167.3, +29.4; fitted at φ = 0° (docs/model.md §7)."""
     M, C, K = system_matrices(K_T3, B_T3, KC_T3, 0.0, EQ31, friction=0.3)
     m = modes(M, C, K)
     assert not m.stable
@@ -38,7 +38,7 @@ def test_mu_03_unstable_at_phi_0():
 
 
 def test_mu_005_stable_at_phi_5():
-    """Eq. 39 (μ_c = 0.05): −2556.4, −86.5 ± 26.9j; fitted at φ = 5° (MODEL.md §7)."""
+    """Eq. 39 (μ_c = 0.05): −2556.4, −86.5 ± 26.9j; fitted at φ = 5° (docs/model.md §7)."""
     M, C, K = system_matrices(K_T3, B_T3, KC_T3, math.radians(5.0), EQ31, friction=0.05)
     m = modes(M, C, K)
     assert m.stable
@@ -52,27 +52,27 @@ def test_mu_005_stable_at_phi_5():
 
 @pytest.mark.parametrize("phi_deg", [0.0, 2.0, 5.0])
 def test_verdicts_hold_for_phi_0_to_5(phi_deg):
-    """MODEL.md §7: stable at μ_c = 0.05, unstable at 0.3, for any φ in 0–5°."""
+    """docs/model.md §7: stable at μ_c = 0.05, unstable at 0.3, for any φ in 0–5°."""
     for mu, stable in ((0.05, True), (0.3, False)):
         m = modes(*system_matrices(K_T3, B_T3, KC_T3, math.radians(phi_deg), EQ31, friction=mu))
         assert m.stable is stable
 
 
 def test_journal_film_mode_is_the_fast_real_root():
-    """−536949.5 1/s of Eq. 39–40 ≈ −b_ξξ/m_j = −536000 (MODEL.md §9)."""
+    """−536949.5 1/s of Eq. 39–40 ≈ −b_ξξ/m_j = −536000 (docs/model.md §9)."""
     m = modes(*system_matrices(K_T3, B_T3, KC_T3, 0.0, EQ31, friction=0.05))
     fastest = m.eigenvalues.real.min()
     assert fastest == pytest.approx(-536949.5, rel=0.01)
 
 
-# --- hydrodynamic limit: Lund's threshold (MODEL.md §12, issue 3 test 2) ---------------------
+# --- hydrodynamic limit: Lund's threshold (docs/model.md §12) ------------------------------------
 
-LUND_LAMBDA_TOL = 1e-6  # issue 3 test 2: λ_max = 0 at the critical mass, relative to the whirl rate
-LUND_MASS_RTOL = 0.10  # issue 3 test 2: solver's smooth short bearing vs Ocvirk, within 10 %
+LUND_LAMBDA_TOL = 1e-6  # λ_max = 0 at the critical mass, relative to the whirl rate (round-off)
+LUND_MASS_RTOL = 0.10  # solver's smooth short bearing vs Ocvirk: finite L/D and Reynolds cavitation
 
 
 def _film_only(k, b, mass):
-    """Journal on the film alone: k_c = 0, μ_c = 0 decouple the bush (MODEL.md §7)."""
+    """Journal on the film alone: k_c = 0, μ_c = 0 decouple the bush (docs/model.md §7)."""
     dyn = Dynamics(journal_mass=mass)
     return modes(*system_matrices(k, b, 0.0, 0.0, dyn, friction=0.0))
 
@@ -95,7 +95,7 @@ def test_lambda_max_is_zero_at_lunds_critical_mass(eps):
 
 
 def test_short_bearing_has_no_threshold_above_eps_0756():
-    """MODEL.md §12: γ² = 0 near ε ≈ 0.756; above it the film is stable for any mass."""
+    """docs/model.md §12: γ² = 0 near ε ≈ 0.756; above it the film is stable for any mass."""
     for eps, positive in ((0.74, True), (0.77, False)):
         _, _, Kd, Bd = ocvirk(eps, 45e-3, 90e-3 / 8, 0.1e-3, 1e-3, 1.0)
         assert (lund_threshold(Kd, Bd).whirl_squared > 0) is positive

@@ -1,4 +1,4 @@
-"""Sweeps: equal to point-by-point results, executor-independent, crossings located (issue 3 test 5)."""
+"""Sweeps: equal to point-by-point results, executor-independent, crossings located."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from solver.stability import point_modes
 from solver.sweep import Case, Line, SpeedScanTask, scan_speed, solve_line
 from wlbfmu.sweep import Axis, MapSpec, executor, parse_axis, parse_values, run_map
 
-#: A warm-started and a cold-started equilibrium both meet the force tolerance (1e-4 W, MODEL.md §1)
+#: A warm-started and a cold-started equilibrium both meet the force tolerance (1e-4 W, docs/model.md §1)
 #: but not at the same point: allow twice that on the contact load [fraction of W] ...
 FORCE_TOL = 2e-4
 #: ... 1e-3 relative on k_c (measured ≤ 3e-4 at 5000 N, where k_c is steepest in h) ...
@@ -123,7 +123,7 @@ def test_speed_scan_locates_critical_and_liftoff(coarse_bearing):
     lift = scan.liftoff[0]
     p = solve_point(coarse_bearing, OperatingPoint(4050.0, lift.speed))
     assert p.equilibrium.contact_fraction == pytest.approx(coarse_bearing.regime.hydrodynamic, rel=0.01)
-    # MODEL.md §11: the critical speed is below the lift-off speed
+    # docs/model.md §11: the critical speed is below the lift-off speed
     assert max(c.speed for c in scan.critical) < lift.speed
 
 

@@ -10,7 +10,7 @@ every field of the solver is settable. Values are SI, with two edge conversions 
 
 The configuration is built in this order, later sources winning:
 
-1. a preset (``table1``, the default, is MODEL.md Table 1 = the ``Bearing()`` defaults;
+1. a preset (``table1``, the default, is the paper's Table 1 = the ``Bearing()`` defaults;
    ``rig`` is Table 4), stored as TOML in ``wlbfmu/presets/``;
 2. a TOML file whose tables are the sections; a top-level ``preset = "rig"`` picks the base;
 3. overrides, ``{"geometry.clearance": 0.12e-3}`` or ``["geometry.clearance=0.12e-3"]``.

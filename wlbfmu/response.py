@@ -1,4 +1,4 @@
-"""Time response of one operating point to the asperity excitation (MODEL.md §8–§9; Fig. 8)."""
+"""Time response of one operating point to the asperity excitation (docs/model.md §8–§9; Fig. 8)."""
 
 from __future__ import annotations
 
@@ -107,7 +107,7 @@ def plot_response(pr: PointResponse, path: str | Path) -> Path:
     r = pr.response
     fig = Figure(figsize=(10, 7))
     axs = fig.subplots(3, 2, sharex=True)
-    # The linear response of an unstable point grows as exp(λ_max t) (MODEL.md §9): show |v|, |a|
+    # The linear response of an unstable point grows as exp(λ_max t) (docs/model.md §9): show |v|, |a|
     # on a log axis, where the growth is a straight envelope of slope λ_max.
     grows = r.lambda_max > 0
     for j, name in enumerate(("ξ", "κ", "ζ")):

@@ -1,4 +1,4 @@
-"""Synthetic CAN log of the propulsion test rig (MODEL.md §10, Table 4 bearing), in BLF and ASC.
+"""Synthetic CAN log of the propulsion test rig (docs/model.md §10, Table 4 bearing), in BLF and ASC.
 
     python examples/rig/make_log.py [--out DIR]      # default DIR: this folder
 

@@ -4,7 +4,7 @@ Without an explicit scale or offset a mapping converts by the DBC signal's unit 
 unit: speed from rpm (also spelled RPM, r/min, 1/min, U/min, rev/min, min-1), rad/s, or Hz, r/s
 (revolutions per second) to rpm; load from N or kN, or
 from a loading pressure (Pa, kPa, MPa, bar) through W = p · 2 R_B L with the bearing's projected
-area (MODEL.md §10). With an explicit ``*scale`` and/or ``+offset`` the value is
+area (docs/model.md §10). With an explicit ``*scale`` and/or ``+offset`` the value is
 ``physical · scale + offset`` and no unit conversion is applied.
 """
 

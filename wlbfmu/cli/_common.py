@@ -17,7 +17,7 @@ def config_options() -> argparse.ArgumentParser:
     parent = argparse.ArgumentParser(add_help=False)
     group = parent.add_argument_group("bearing configuration")
     group.add_argument("--preset", metavar="NAME",
-                       help="base preset: table1 (default, MODEL.md Table 1) or rig (Table 4)")
+                       help="base preset: table1 (default, the paper's Table 1) or rig (Table 4)")
     group.add_argument("--config", metavar="FILE.toml",
                        help="TOML file with sections such as [geometry]; may set preset = \"rig\"")
     group.add_argument("--set", metavar="KEY=VALUE", dest="overrides", action="append", default=[],

@@ -1,4 +1,4 @@
-"""``wlbfmu eig``: eigen-analysis of the 3-DOF model from given coefficients (MODEL.md §7)."""
+"""``wlbfmu eig``: eigen-analysis of the 3-DOF model from given coefficients (docs/model.md §7)."""
 
 from __future__ import annotations
 
