@@ -12,7 +12,7 @@ rig's rubber: e/C ≈ 1.3–4.9), that dry-contact position is the start (the fi
 10–25 % of the load, and the balance is one or two Newton steps away). From there the film
 solve may stall (a few nodes at the gap floor, where the conductance has a kink, hold the
 trust-region steps of the film Newton); it is then reached by continuation in speed from
-4⁶ times below, every stage warm-started from the last (:func:`_film_with_speed_continuation`).
+4⁴ times below, every stage warm-started from the last (:func:`_film_with_speed_continuation`).
 """
 
 from __future__ import annotations
@@ -41,13 +41,16 @@ DRY_XTOL = 1e-3
 DRY_TOL = 1e-3
 DRY_MAX_NEWTON = 20
 DRY_MAX_ECCENTRICITY = 50.0
-# Speed continuation of the first film solve when it fails from the dry start: from 4⁶ times
-# below the speed, by factors of 4, refined (square roots) where a stage does not converge in
-# SPEED_STAGE_ITERATIONS (a warm-started stage normally takes 3–8).
+# Speed continuation of a soft bush's film solve when it fails from the dry start or from its
+# neighbour: from 4⁴ times below the speed, by factors of 4, refined (square roots) where a
+# stage does not converge in SPEED_STAGE_ITERATIONS (a warm-started stage normally takes 3–8;
+# measured on the rig grid, 12 with refinement costs less than 20 without). A direct solve from
+# the dry start or a neighbour gets DIRECT_ITERATIONS before the continuation takes over.
 SPEED_RATIO = 4.0
-SPEED_STAGES = 6
+SPEED_STAGES = 4
 SPEED_RATIO_MIN = 1.05
-SPEED_STAGE_ITERATIONS = 20
+SPEED_STAGE_ITERATIONS = 12
+DIRECT_ITERATIONS = 20
 
 
 def ocvirk_guess(bearing: Bearing, op: OperatingPoint) -> np.ndarray:
@@ -159,7 +162,7 @@ def _film_with_speed_continuation(pr: FilmProblem, x: np.ndarray, speed: float,
                                   s0: np.ndarray | None) -> tuple[FilmState, int]:
     """Film at position ``x`` reached by continuation in speed from (nearly) the dry bearing.
 
-    At a speed 4⁶ times lower the film pressure is small and the dry deformation is nearly the
+    At a speed 4⁴ times lower the film pressure is small and the dry deformation is nearly the
     solution; each stage starts from the last converged one. A stage that fails is retried at
     the geometric mean of its speed and the last converged one (down to a ratio of
     SPEED_RATIO_MIN). Returns the last state (``success`` False if the target was not reached)
@@ -240,7 +243,7 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
     # From the dry start a direct solve either converges quickly or not at all (the speed
     # continuation below then takes over): do not spend the full iteration budget on it.
     st = pr.solve(x, op.speed, p0=p0, s0=s0,
-                  max_iterations=SPEED_STAGE_ITERATIONS if s0 is not None or dry else None)
+                  max_iterations=DIRECT_ITERATIONS if s0 is not None or dry else None)
     total_film_its += st.iterations
     if not st.success and p0 is None and op.speed != 0.0:
         logger.debug("equilibrium at W=%g N, speed=%g rad/s: first film solve failed, "
@@ -274,7 +277,7 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
             dx *= MAX_STEP * C / n
         for _ in range(MAX_BACKTRACK + 1):
             trial = pr.solve(x + dx, op.speed, p0=st.p, s0=st.shift,
-                             max_iterations=SPEED_STAGE_ITERATIONS if dry else None)
+                             max_iterations=DIRECT_ITERATIONS if dry else None)
             total_film_its += trial.iterations
             if not trial.success and dry and op.speed != 0.0:
                 # The soft bush's film may stall from a neighbour's pressure (a few nodes at the
