@@ -30,7 +30,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-#: Specific pressures [MPa] and speeds [r/min] of the rig grid (issue range: 0.05–0.35 MPa ×
+#: Specific pressures [MPa] and speeds [r/min] of the rig grid (the rig's range: 0.05–0.35 MPa ×
 #: 5–250 r/min, at least 7 × 10, the programme's steps included).
 PRESSURES_MPA = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35)
 SPEEDS_RPM = (5.0, 20.0, 40.0, 60.0, 80.0, 110.0, 140.0, 180.0, 215.0, 250.0)
