@@ -10,6 +10,10 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+# A start-up crosses the steady critical speed late (the speed ramps on while λ_max, sampled
+# once a step, falls through 0) and through the coarse test table's interpolation: within
+# 0.8–1.5 × the steady solver's critical speed at the same load.
+CROSSING_LAG_MIN, CROSSING_LAG_MAX = 0.8, 1.5
 
 
 def test_paper_figures_quick(tmp_path: Path) -> None:
@@ -36,7 +40,18 @@ def test_shaftline_cosim_osp_and_ssp_agree(bearing_fmu, tmp_path: Path) -> None:
     s = json.loads((tmp_path / "summary.json").read_text())
     ssp = s["crossing"]["fmpy SSP"]
     assert ssp is not None  # the start-up crosses the critical speed within 6 s
-    assert 20.0 < ssp["speed_rpm"] < 80.0
+    # where the library puts the critical speed at the load of the crossing (independent path:
+    # the steady solver, not the FMU's table); the start-up passes it late by the ramp's lag and
+    # the coarse test table (measured: 98 r/min against ~81 r/min with the passive bush row)
+    from solver.sweep import SpeedScanTask, scan_speed
+    from wlbfmu.config import load_config
+
+    rpm = 3.141592653589793 / 30.0
+    speeds = tuple(n * rpm for n in (10.0, 20.0, 40.0, 60.0, 80.0, 100.0, 150.0, 300.0))
+    scan = scan_speed(SpeedScanTask(load_config(), ssp["load_n"], speeds, 0.2))
+    assert len(scan.critical) == 1
+    n_crit = scan.critical[0].speed / rpm
+    assert CROSSING_LAG_MIN * n_crit < ssp["speed_rpm"] < CROSSING_LAG_MAX * n_crit, (n_crit, ssp)
     assert (tmp_path / "startup.png").stat().st_size > 1000
     assert (tmp_path / "OspSystemStructure.xml").is_file()
     assert (tmp_path / "shaftline.ssp").is_file()

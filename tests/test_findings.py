@@ -143,10 +143,12 @@ def test_hydrodynamic_lambda_nearly_independent_of_speed():
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "measured on the rig preset (5.12 kN, μ_c = 0.298; 7.68 kN, μ_c = 0.271): λ_max ≈ +7900 and "
-    "+9000 1/s at every speed from 10 to 400 r/min, contact fraction ≈ 0.88: the soft rubber "
-    "(10 MPa) keeps the rig in near-boundary contact and k_c ≫ k_s = 2.2e7 N/m, so Eq. 31 diverges "
-    "at all speeds. The rig's masses, hardness and asperity data are [A] guesses (docs/model.md §10)."))
+    "measured on the rig preset (bonded-layer bush, passive bush row; 64 × 15 grid) at 10, 63, "
+    "400 r/min: λ_max = +0.07, +0.45, +3.5 1/s at 5.12 kN (μ_c = 0.298) and +0.03, +0.26, +2.14 "
+    "at 7.68 kN (μ_c = 0.271): weakly unstable at every speed and rising with speed, no critical "
+    "speed (Winkler bush: +0.01 … +1.4). With Eq. 31's row the rig diverged at +7900 1/s "
+    "(k_c ≫ k_s = 2.2e7 N/m). The rig's masses, hardness and asperity data are [A] guesses "
+    "(docs/model.md §10)."))
 def test_rig_noise_stops_above_a_critical_speed_rising_with_pressure():
     b = load_config("rig", overrides=["grid.n_theta=64", "grid.n_axial=15"])
     speeds = tuple(np.geomspace(10.0, 400.0, 3) * RPM)

@@ -301,10 +301,11 @@ def test_out_of_range_is_clamped_flagged_and_warned_once(slave):
 
 
 def test_unstable_run_stays_finite_and_flags_saturation(slave):
-    """λ_max > 0 (8 kN, 50 r/min, divergent): the linear motion is bounded and says so."""
-    slave.start(saturation_limit=1e-5)
+    """λ_max > 0 (8 kN, 50 r/min, μ_c = 2: the most unstable corner of the table with the passive
+    bush row, λ_max ≈ +4 1/s): over 20 s the linear motion grows e^80-fold, is bounded, says so."""
+    slave.start(saturation_limit=1e-5, mu_c=2.0)
     slave.set(W=8000.0, n=50.0)
-    _, out = _run(slave, [1e-3] * 200)
+    _, out = _run(slave, [0.05] * 400)
     assert slave.get("lambda_max") > 0
     assert np.isfinite(out).all()
     assert abs(slave.get("xi")) <= 1e-5 * (1 + 1e-12)

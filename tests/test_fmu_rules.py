@@ -63,14 +63,15 @@ def _step(slave: Slave, t: float, h: float) -> bool:
 
 
 def test_long_steps_at_an_unstable_point_stay_finite_and_say_saturated(fmu):
-    """0.1 s steps at 8 kN, 10 r/min (λ_max > 0), then a stable point: finite throughout."""
-    signal = np.array([(0.0, 8000.0, 10.0), (0.5, 8000.0, 10.0), (0.5, 2500.0, 400.0), (1.0, 2500.0, 400.0)],
-                      dtype=[("time", float), ("W", float), ("n", float)])
-    res = simulate_fmu(fmu, stop_time=1.0, output_interval=0.1, input=signal,
+    """5 s steps at 8 kN, 50 r/min, μ_c = 2 (λ_max ≈ +4 1/s with the passive bush row: e^20 per
+    step), then a stable point: finite throughout, and saturated while unstable."""
+    signal = np.array([(0.0, 8000.0, 50.0), (20.0, 8000.0, 50.0), (20.0, 2500.0, 400.0),
+                       (30.0, 2500.0, 400.0)], dtype=[("time", float), ("W", float), ("n", float)])
+    res = simulate_fmu(fmu, stop_time=30.0, output_interval=5.0, input=signal, start_values={"mu_c": 2.0},
                        output=["xi", "v_xi", "a_xi", "lambda_max", "saturated"])
     for name in ("xi", "v_xi", "a_xi", "lambda_max"):
         assert np.isfinite(res[name]).all(), name
-    unstable = (res["time"] > 0.0) & (res["time"] <= 0.5)
+    unstable = (res["time"] > 0.0) & (res["time"] <= 20.0)
     assert (res["lambda_max"][unstable] > 0).all()
     assert res["saturated"][unstable].all()
 

@@ -18,7 +18,7 @@ import functools
 import numpy as np
 import pytest
 
-from solver import Bearing, Bush, Grid, Grooves, OperatingPoint, solve_point
+from solver import Bearing, Bush, Dynamics, Grid, Grooves, OperatingPoint, solve_point
 from solver.sweep import SpeedScanTask, scan_speed
 
 from .helpers import omega
@@ -103,9 +103,16 @@ def test_groove_width_below_a_cell_is_resolved():
     assert min(k[0] - k[1], k[1] - k[2]) > WIDTH_STEP_MIN * k[0], k
 
 
+# The crossings of docs/validation.md §3 were measured with Eq. 31's bush row; what they probe is
+# the film's mesh (rupture boundary, end cells), so they keep that row. With the default passive
+# row the instability at these loads is weak (λ_max < 5 1/s) and its crossings are others.
+SCAN_DYNAMICS = Dynamics(bush_coupling="eq31")
+
+
 @functools.cache
 def _scan(grid: Grid, load: float):
-    task = SpeedScanTask(Bearing(grid=grid, bush=BUSH), load, tuple(omega(n) for n in SCAN_RPM), SCAN_MU)
+    task = SpeedScanTask(Bearing(grid=grid, bush=BUSH, dynamics=SCAN_DYNAMICS), load,
+                         tuple(omega(n) for n in SCAN_RPM), SCAN_MU)
     s = scan_speed(task)
     assert all(c.converged for c in (*s.critical, *s.liftoff))
     return s

@@ -11,7 +11,7 @@ The fit is :func:`scipy.optimize.least_squares` (trust-region reflective, bounds
 keys) on the dimensionless residuals, in normalised coordinates: ``x = ln(p / p0)`` for a
 positive key, ``x = (p − p0) / scale`` otherwise, both shifted by :data:`X_START`. The
 Jacobian is by forward differences of :data:`FD_STEP` in x, computed in one parallel batch;
-each group is warm-started from its solution at the start. The uncertainty is the linearised
+each group is warm-started from its latest solution. The uncertainty is the linearised
 ``cov = (JᵀJ)⁻¹ s²`` at the solution with ``s² = Σr² / (m − n)`` over the targets that could
 be evaluated.
 """
@@ -238,15 +238,17 @@ class Problem:
             progress = self.progress(label) if self.progress else None
             t0 = time.perf_counter()
             results = run_lines(tasks, self.pool, progress, task=_run_group)  # type: ignore[arg-type]
-            logger.info("%s: %d parameter vectors, %d point solves, %.1f s", label, len(todo), len(tasks),
-                        time.perf_counter() - t0)
+            logger.info("%s: %d parameter vectors, %d point solves, %.1f s; first vector %s", label,
+                        len(todo), len(tasks), time.perf_counter() - t0,
+                        {k: f"{v:.4g}" for k, v in self.to_params(np.array(todo[0])).items()})
             self.point_solves += len(tasks)
             by_key: dict[tuple, dict[tuple, Any]] = {}
             for (k, gkey), (res, solution) in zip(where, results, strict=True):
                 by_key.setdefault(k, {})[gkey] = res
-                if solution is not None and gkey not in self._guess:
-                    # warm starts come from the first solution of the group (the start): one
-                    # fixed guess keeps the evaluations independent of the optimiser's path
+                if solution is not None and k == todo[0]:
+                    # warm starts come from the group's latest solution at the batch's first
+                    # vector (the trial point, or x of a Jacobian): the nearest known solution;
+                    # the equilibrium converges to its tolerance from any guess
                     self._guess[gkey] = solution
             for k, groups in by_key.items():
                 self._cache[k] = self._outcomes(self.to_params(np.array(k)), groups)
