@@ -88,10 +88,10 @@ def test_residual_definitions() -> None:
     assert met
     assert residual(t, None)[0] == FAILED_RESIDUAL
     s = next(t for t in spec.targets if t.is_stable and t.value is False)
-    # expected unstable, model stable at λ_max = -10 on a 100 Hz mode: hinge −s / tol
-    r, met, _ = residual(s, {"lambda_max": {s.mu: -10.0}, "frequency_hz": {s.mu: 100.0}})
+    # expected unstable, model stable at λ_max = -tol: one tolerance (asinh(1)/asinh(1))
+    r, met, _ = residual(s, {"lambda_max": {s.mu: -s.tolerance}, "frequency_hz": {s.mu: 100.0}})
     assert not met
-    assert math.isclose(r, 10.0 / math.hypot(10.0, 200 * math.pi) / s.tolerance)
+    assert math.isclose(r, 1.0)
     r, met, _ = residual(s, {"lambda_max": {s.mu: 5.0}, "frequency_hz": {s.mu: 0.0}})
     assert met
     assert r == 0.0

@@ -161,9 +161,9 @@ def write_report(result: CalibrationResult, path: str | Path, title: str = "Cali
         f"{result.nfev} trial points, {result.evaluations} parameter vectors, "
         f"{result.point_solves} point solves, {result.seconds:.0f} s",
         "",
-        "Residual: ln(model/value)/ln(1 + tolerance) (met when |r| ≤ 1); for a stable target a hinge",
-        "on λ_max/max(|τ|, 2π·10 Hz) on the wrong side of zero, divided by the tolerance (met when",
-        "the sign of λ_max agrees). A point that did not converge scores 10 and is marked.",
+        "Residual: ln(model/value)/ln(1 + tolerance) (met when |r| ≤ 1); for a stable target",
+        "asinh(x/tolerance)/asinh(1) with x the part of λ_max [1/s] on the wrong side of zero (met",
+        "when the sign of λ_max agrees). A point that did not converge scores 10 and is marked.",
         "",
         "## Fitted values",
         "",
@@ -222,15 +222,13 @@ def _tick(t: Target) -> str:
 
 def plot_calibration(result: CalibrationResult, path: str | Path) -> Path:
     """Model vs target: value targets as model/value (log scale, tolerance band), stable targets
-    as λ_max/max(|τ|, 2π·10 Hz) (the hinge's margin), before and after."""
+    as λ_max [1/s] (symmetric log scale) with the verdict wanted, before and after."""
     from matplotlib.figure import Figure
-
-    from .calibrate_targets import stability_margin
 
     values = [i for i, t in enumerate(result.targets) if not t.is_stable]
     stables = [i for i, t in enumerate(result.targets) if t.is_stable]
     panels = [p for p in (values, stables) if p]
-    fig = Figure(figsize=(10, 1.2 + 0.32 * max(len(values), len(stables), 4)))
+    fig = Figure(figsize=(12, 1.5 + 0.3 * max(len(values), len(stables), 4)))
     axs = fig.subplots(1, len(panels), squeeze=False)[0]
     ai = 0
     if values:
@@ -257,18 +255,15 @@ def plot_calibration(result: CalibrationResult, path: str | Path) -> Path:
         y = np.arange(len(stables))
         for ev, style, label in ((result.before, {"mfc": "none", "color": "tab:red"}, "before"),
                                  (result.after, {"color": "tab:blue"}, "after")):
-            s = []
-            for i in stables:
-                o = ev.outcomes[i]
-                s.append(math.nan if o.model is None else stability_margin(o.model, o.frequency_hz or 0.0))
-            ax.plot(s, y, "o", label=label, **style)
+            lam = [math.nan if ev.outcomes[i].model is None else ev.outcomes[i].model for i in stables]
+            ax.plot(lam, y, "o", label=label, **style)
         for i_row, i in enumerate(stables):
-            want = "stable (s ≤ 0)" if result.targets[i].value else "unstable (s > 0)"
+            want = "want stable" if result.targets[i].value else "want unstable"
             ax.annotate(want, (0, i_row), fontsize=6, xytext=(3, 3), textcoords="offset points")
         ax.axvline(0, color="k", lw=0.8)
-        ax.set_xscale("symlog", linthresh=1e-3)
+        ax.set_xscale("symlog", linthresh=10.0)
         ax.set_yticks(y, [_tick(result.targets[i]) for i in stables], fontsize=6)
-        ax.set_xlabel("s = λ_max / max(|τ|, 2π·10 Hz)")
+        ax.set_xlabel("λ_max [1/s] (> 0 unstable)")
         ax.invert_yaxis()
         ax.legend(fontsize=7, loc="best")
         ax.set_title("stable/unstable targets", fontsize=9)

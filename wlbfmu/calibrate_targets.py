@@ -10,7 +10,7 @@ operating point::
     set = { "geometry.clearance" = 0.05e-3 }   # optional configuration overrides for this target
     quantity = "k_c"       # a number of `wlbfmu point --json`, "k[0][1]", "b[0][0]", or "stable"
     value = 4.81e8         # SI as in `point --json`; for "stable": true or false
-    tolerance = 0.2        # relative (stable: the damping ratio that counts as one tolerance)
+    tolerance = 0.2        # relative (stable: the growth rate [1/s] that counts as one tolerance)
     source = "Table 3"     # free text, kept in the report
 
 Optional top-level keys: ``set`` (overrides applied to every target, before the target's own,
@@ -20,11 +20,14 @@ names none).
 Residuals (dimensionless, one tolerance = 1):
 
 * a value target: ``ln(model / value) / ln(1 + tolerance)``; met when ``|r| <= 1``;
-* a ``stable`` target: a hinge on ``s = λ_max / max(|τ|, HINGE_OMEGA_FLOOR)`` (τ the
-  least-stable eigenvalue: ``s`` is minus the damping ratio of a vibrating mode), on the wrong
-  side of zero only: ``max(0, s) / tolerance`` when stability is expected, ``max(0, -s) /
-  tolerance`` when instability is; met when the sign of λ_max agrees (λ_max = 0 counts as
-  stable, as in ``point``). Its square, the cost, has a continuous derivative;
+* a ``stable`` target: a hinge on λ_max on the wrong side of zero, grown like a log:
+  ``asinh(x / tolerance) / asinh(1)`` with ``x = max(0, λ_max)`` when stability is expected and
+  ``max(0, −λ_max)`` when instability is (``tolerance`` a growth rate [1/s]: x = tolerance
+  scores 1, x = 100 tolerances about 6); met when the sign of λ_max agrees (λ_max = 0 counts as
+  stable, as in ``point``). The square, the cost, has a continuous derivative. Not scaled by
+  the least-stable mode's frequency: that mode switches between a vibrating pair and a real
+  root as parameters change, and its frequency jumps with it, which made the residual jump
+  (1 to 100 between neighbouring configurations); λ_max itself is continuous;
 * a target whose point did not converge, or whose model value is not positive: a finite
   :data:`FAILED_RESIDUAL`, flagged, never a crash.
 """
@@ -43,7 +46,7 @@ from .config import config_to_dict, key_unit, load_config
 from .errors import ConfigError, InputError
 
 __all__ = [
-    "FAILED_RESIDUAL", "HINGE_OMEGA_FLOOR", "QUANTITIES", "FreeKey", "Target", "TargetFile",
+    "FAILED_RESIDUAL", "QUANTITIES", "FreeKey", "Target", "TargetFile",
     "model_value", "parse_free", "read_targets", "residual",
 ]
 
@@ -51,15 +54,12 @@ __all__ = [
 #: log residual): ten tolerances, large against a met target (|r| ≤ 1) yet finite, so that the
 #: optimiser's cost stays defined and other targets still steer it.
 FAILED_RESIDUAL = 10.0
-#: Frequency floor [rad/s] of the hinge scale: a real (non-vibrating) least-stable root has
-#: |τ| = |λ_max|, which would make s = ±1, a step at λ_max = 0. Below 2π·10 Hz a mode creeps
-#: rather than vibrates; the floor keeps s continuous through zero.
-HINGE_OMEGA_FLOOR = 2.0 * math.pi * 10.0
 #: Default tolerance of a value target [-] (the issue's example).
 DEFAULT_TOLERANCE = 0.2
-#: Default tolerance of a stable target: a damping ratio of 1 % on the wrong side costs one
-#: tolerance (the Table 3 bush mode sits at a damping ratio near 1 %).
-DEFAULT_STABLE_TOLERANCE = 0.01
+#: Default tolerance of a stable target [1/s]: a growth (or decay) rate of 10 1/s on the wrong
+#: side, an amplitude changing by e in 0.1 s, costs one tolerance. The Table 3 bush mode decays
+#: at 72 1/s: a stable verdict where instability is observed costs asinh(7.2)/asinh(1) = 3.1.
+DEFAULT_STABLE_TOLERANCE = 10.0
 
 #: Scalar numbers of `wlbfmu point --json` that are observations of the bearing (run metadata
 #: such as iterations or seconds are not).
@@ -205,8 +205,8 @@ def _target(i: int, raw: Any, common: tuple[tuple[str, Any], ...]) -> Target:
     if quantity == "stable":
         if not isinstance(value, bool):
             raise _err(where, "value", value, "true or false for quantity = \"stable\"")
-        tol = _number(where, "tolerance", raw.get("tolerance", DEFAULT_STABLE_TOLERANCE), 0.0, 1.0,
-                      lo_open=True)
+        tol = _number(where, "tolerance", raw.get("tolerance", DEFAULT_STABLE_TOLERANCE), 0.0, 1e4,
+                      lo_open=True, unit="1/s")
     else:
         value = _number(where, "value", value, 0.0, math.inf, lo_open=True,
                         unit="(SI, > 0: the residual is a log ratio)")
@@ -328,12 +328,6 @@ def model_value(target: Target, values: Mapping[str, Any]) -> float | None:
     return values.get(q)
 
 
-def stability_margin(lambda_max: float, frequency_hz: float) -> float:
-    """``s = λ_max / max(|τ|, HINGE_OMEGA_FLOOR)`` [-] (minus the damping ratio of a vibrating mode)."""
-    omega = math.hypot(lambda_max, 2.0 * math.pi * frequency_hz)
-    return lambda_max / max(omega, HINGE_OMEGA_FLOOR)
-
-
 def residual(target: Target, values: Mapping[str, Any] | None) -> tuple[float, bool, str]:
     """Residual, met flag and a note (empty, or why the target could not be evaluated).
 
@@ -349,10 +343,9 @@ def residual(target: Target, values: Mapping[str, Any] | None) -> tuple[float, b
     if model is None or not math.isfinite(model):
         return FAILED_RESIDUAL, False, "no finite model value"
     if target.is_stable:
-        s = stability_margin(model, values["frequency_hz"].get(target.mu) or 0.0)
-        wrong = s if target.value else -s
+        wrong = max(0.0, model if target.value else -model)
         stable = model <= 0.0
-        return max(0.0, wrong) / target.tolerance, stable == target.value, ""
+        return math.asinh(wrong / target.tolerance) / math.asinh(1.0), stable == target.value, ""
     if model <= 0.0:
         return FAILED_RESIDUAL, False, f"model value {model:.4g} ≤ 0 (no log ratio)"
     r = math.log(model / target.value) / math.log1p(target.tolerance)
