@@ -20,8 +20,43 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                      help="run the slow tier too (what CI runs): mesh convergence, FE, builds, fuzz")
 
 
+# Modules that build or drive an FMU (a table build, fmpy, pythonfmu, a co-simulation), or walk
+# whole grids of operating points: the slow tier as a whole. One list, so that the fast tier's
+# content is decided in one place.
+SLOW_MODULES = (
+    "test_canbridge", "test_canbridge_bus", "test_canbridge_dbc", "test_canbridge_filter",
+    "test_canbridge_live", "test_canbridge_order", "test_canbridge_outcomes", "test_canbridge_startup",
+    "test_examples", "test_findings", "test_fmu", "test_fmu_description", "test_fmu_fuzz",
+    "test_fmu_instances", "test_fmu_names", "test_fmu_offnode", "test_fmu_osp", "test_fmu_rules",
+    "test_fmu_stepping", "test_rig_log",
+)
+# Single tests over ~3 s in the fast tier's run, by node id prefix.
+SLOW_TESTS = (
+    "tests/test_ifm_film.py::test_thin_layer_is_a_constrained_winkler_layer",
+    "tests/test_ifm_film.py::test_linearised_coefficients_match_finite_differences",
+    "tests/test_cli.py::test_demo_quick_writes_the_report",
+    "tests/test_equilibrium.py::test_range_of_the_issue_converges",
+    "tests/test_equilibrium.py::test_contact_share_falls_with_speed",
+    "tests/test_sweep.py::test_dask_local_cluster_gives_the_identical_map",
+    "tests/test_sweep.py::test_line_equals_point_by_point",
+    "tests/test_sweep.py::test_process_pool_gives_the_identical_map",
+    "tests/test_calibrate.py::test_synthetic_fit_recovers_a_known_parameter",
+    "tests/test_calibrate.py::test_cli_quick_file_end_to_end",
+)
+
+
+def _is_slow(item: pytest.Item) -> bool:
+    module = item.nodeid.split("::", 1)[0].rsplit("/", 1)[-1].removesuffix(".py")
+    return (item.get_closest_marker("slow") is not None or module in SLOW_MODULES
+            or item.nodeid.startswith(SLOW_TESTS))
+
+
+@pytest.hookimpl(tryfirst=True)  # before pytest's own -m filtering sees the markers
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Deselect the slow tier unless --runslow (or an explicit -m expression) asks for it."""
+    """Mark the slow tier; deselect it unless --runslow (or an explicit -m expression) asks."""
+    for it in items:
+        if _is_slow(it) and it.get_closest_marker("slow") is None:
+            it.add_marker(pytest.mark.slow)
     if config.getoption("--runslow") or config.getoption("markexpr"):
         return
     slow = [it for it in items if it.get_closest_marker("slow") is not None]
