@@ -217,7 +217,9 @@ def _ratios(result: CalibrationResult, ev: Evaluation) -> list[float]:
 
 
 def _tick(t: Target) -> str:
-    return f"{t.index} {t.source}: {t.label}"
+    """A short axis label: index, source (truncated) and quantity."""
+    source = t.source if len(t.source) <= 44 else t.source[:43] + "…"
+    return f"{t.index}: {source}"
 
 
 def plot_calibration(result: CalibrationResult, path: str | Path) -> Path:
@@ -228,8 +230,9 @@ def plot_calibration(result: CalibrationResult, path: str | Path) -> Path:
     values = [i for i, t in enumerate(result.targets) if not t.is_stable]
     stables = [i for i, t in enumerate(result.targets) if t.is_stable]
     panels = [p for p in (values, stables) if p]
-    fig = Figure(figsize=(12, 1.5 + 0.3 * max(len(values), len(stables), 4)))
-    axs = fig.subplots(1, len(panels), squeeze=False)[0]
+    fig = Figure(figsize=(9, 1.5 + 0.22 * (len(values) + len(stables)) + 1.5 * len(panels)))
+    axs = fig.subplots(len(panels), 1, squeeze=False,
+                       gridspec_kw={"height_ratios": [max(len(p), 1) for p in panels]})[:, 0]
     ai = 0
     if values:
         ax = axs[ai]
@@ -259,7 +262,7 @@ def plot_calibration(result: CalibrationResult, path: str | Path) -> Path:
             ax.plot(lam, y, "o", label=label, **style)
         for i_row, i in enumerate(stables):
             want = "want stable" if result.targets[i].value else "want unstable"
-            ax.annotate(want, (0, i_row), fontsize=6, xytext=(3, 3), textcoords="offset points")
+            ax.annotate(want, (0, i_row), fontsize=6, xytext=(3, -2), textcoords="offset points")
         ax.axvline(0, color="k", lw=0.8)
         ax.set_xscale("symlog", linthresh=10.0)
         ax.set_yticks(y, [_tick(result.targets[i]) for i in stables], fontsize=6)
@@ -267,7 +270,7 @@ def plot_calibration(result: CalibrationResult, path: str | Path) -> Path:
         ax.invert_yaxis()
         ax.legend(fontsize=7, loc="best")
         ax.set_title("stable/unstable targets", fontsize=9)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.38, right=0.95, top=0.94, bottom=0.08, hspace=0.5)
     path = Path(path)
     fig.savefig(path, dpi=120)
     return path

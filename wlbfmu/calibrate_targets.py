@@ -54,7 +54,7 @@ __all__ = [
 #: log residual): ten tolerances, large against a met target (|r| ≤ 1) yet finite, so that the
 #: optimiser's cost stays defined and other targets still steer it.
 FAILED_RESIDUAL = 10.0
-#: Default tolerance of a value target [-] (the issue's example).
+#: Default tolerance of a value target [-]: the 20 % goal for the Table 3 coefficients.
 DEFAULT_TOLERANCE = 0.2
 #: Default tolerance of a stable target [1/s]: a growth (or decay) rate of 10 1/s on the wrong
 #: side, an amplitude changing by e in 0.1 s, costs one tolerance. The Table 3 bush mode decays
