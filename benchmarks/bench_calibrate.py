@@ -1,7 +1,8 @@
 """The full calibration to the paper's numbers: ``examples/calibration/paper.toml`` with its
 ``[free]`` keys, on the default grid, through the command line (``wlbfmu calibrate``).
 
-Run from the repository root (long: tens of minutes on 2 cores)::
+Run from the repository root (about a minute on 2 busy cores: the first batch of cold point
+solves is most of it; later batches are warm-started)::
 
     nice -n 10 python benchmarks/bench_calibrate.py [--workers 2] [--out cal-paper] [--max-nfev 20]
         [--set KEY=VALUE ...]
