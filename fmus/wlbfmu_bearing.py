@@ -34,8 +34,6 @@ iface = importlib.import_module(_BASE + "_interface")
 #: Operating tables read in this process: {(path, mtime): OperatingTable}; read-only once built,
 #: so instances share them (an instantiation then costs no file read or slope computation).
 _TABLES: dict = {}
-#: One reference to the entry script's globals per instantiation (see the builder's ``ENTRY``).
-ENTRY_GLOBALS: list = []
 
 TABLE_FILE = "wlbfmu_table.npz"
 RPM = math.pi / 30.0

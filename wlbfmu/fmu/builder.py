@@ -39,12 +39,15 @@ _NAME = re.compile(r"^[A-Z][A-Za-z0-9]{0,62}$")
 #: (and keeps part of what that allocates), so it only subclasses the slave of ``<module>_impl``,
 #: which Python imports once per process.
 ENTRY = '''"""Entry point of the {name} FMU (wlbfmu): the slave is {template} of the _impl module."""
+import ctypes
 import importlib
 
 _impl = importlib.import_module(__name__ + "_impl")
 # pythonfmu 0.7 drops one reference to this module's globals at every instantiation (a borrowed
-# reference released in its findClass); keep one per execution so the module outlives the process.
-_impl.ENTRY_GLOBALS.append(globals())
+# reference released in its findClass). Give it one it can drop, outside Python's own
+# bookkeeping: a reference held in a Python list is released again at interpreter exit, after
+# which pythonfmu's teardown frees the dict twice (heap corruption at exit).
+ctypes.pythonapi.Py_IncRef(ctypes.py_object(globals()))
 
 
 class {name}(_impl.{template}):
