@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -272,7 +273,13 @@ def _master_main(args) -> int:
     if series is None:
         return MASTER_ABSENT
     np.savez(args.series, **series)
-    return 0
+    # Two pythonfmu 0.7 FMUs (the shaft line and the bearing) in one process can abort in the
+    # interpreter's teardown ("corrupted double-linked list"), after every result is written:
+    # a pythonfmu teardown defect, open (see the README's FMU section). The series is on disk,
+    # so this worker skips the teardown.
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 def main(argv: list[str] | None = None) -> int:
