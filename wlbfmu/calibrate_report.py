@@ -11,7 +11,7 @@ import numpy as np
 
 from .calibrate import CalibrationResult, Evaluation, TargetOutcome
 from .calibrate_targets import Target
-from .config import DEFAULT_PRESET, config_to_dict, key_unit, load_config
+from .config import DEFAULT_PRESET, config_to_dict, key_unit, load_config, toml_value
 
 __all__ = ["plot_calibration", "summary", "write_config", "write_report"]
 
@@ -71,18 +71,6 @@ def summary(result: CalibrationResult, config_path: str | Path | None = None,
     return out
 
 
-def _toml_value(v: Any) -> str:
-    if v is None:
-        return '"auto"'
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, float):
-        return repr(v) if math.isfinite(v) else '"nan"'
-    return str(v)
-
-
 def write_config(result: CalibrationResult, path: str | Path, preset: str | None = None,
                  config: str | None = None, overrides: tuple[str, ...] | list[str] = ()) -> Path:
     """Write ``calibrated.toml``: the base preset, every key that differs from it (the base
@@ -106,7 +94,7 @@ def write_config(result: CalibrationResult, path: str | Path, preset: str | None
                         .rstrip())
                 if result.at_bound.get(key):
                     note += f" (at the {result.at_bound[key]} bound)"
-            sections.setdefault(section, []).append(f"{name} = {_toml_value(value)}{note}")
+            sections.setdefault(section, []).append(f"{name} = {toml_value(value)}{note}")
     lines = ["# Calibrated configuration written by `wlbfmu calibrate`; load with --config.",
              f"# Fit: cost {result.before.cost:.4g} -> {result.after.cost:.4g}, "
              f"{'converged' if result.converged else 'NOT converged'} ({result.message}).",

@@ -21,6 +21,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import inspect
+import json
 import math
 import numbers
 import re
@@ -40,6 +41,7 @@ from .errors import ConfigError, InputError
 
 __all__ = [
     "DEFAULT_PRESET", "ConfigKey", "config_keys", "config_to_dict", "key_unit", "load_config", "presets",
+    "toml_value",
 ]
 
 DEFAULT_PRESET = "table1"
@@ -365,3 +367,21 @@ def _in_config_terms(exc: InputError) -> InputError:
     value = math.degrees(exc.value) if isinstance(exc.value, numbers.Real) else exc.value
     expected = _NUMBER.sub(lambda m: f"{math.degrees(float(m.group())):.6g}", exc.expected)
     return InputError(f"{exc.name}_deg", value, re.sub(r"\brad\b", "deg", expected))
+
+
+def toml_value(v: Any) -> str:
+    """One configuration value as TOML, as `wlbfmu config` prints it and `--config` reads it back."""
+    if v is None:
+        return '"auto"'
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)  # a TOML basic string is a JSON string
+    if isinstance(v, float):
+        if not math.isfinite(v):  # never a valid value: written as a string --config refuses
+            return '"nan"'
+        if v and not 1e-4 <= abs(v) < 1e6:  # 15 significant digits hide round-off like 14.999999999999998
+            mantissa, exponent = f"{v:.14e}".split("e")
+            return f"{mantissa.rstrip('0').rstrip('.')}e{exponent}"
+        return repr(float(f"{v:.15g}"))
+    return str(v)

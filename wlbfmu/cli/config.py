@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
 from ._common import bearing_from, print_json
@@ -21,24 +20,9 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
     p.set_defaults(run=run)
 
 
-def _toml_value(v: Any) -> str:
-    if v is None:
-        return '"auto"'
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, float):
-        if v and not 1e-4 <= abs(v) < 1e6:  # 15 significant digits hide round-off like 14.999999999999998
-            mantissa, exponent = f"{v:.14e}".split("e")
-            return f"{mantissa.rstrip('0').rstrip('.')}e{exponent}"
-        return repr(float(f"{v:.15g}"))
-    return str(v)
-
-
 def run(args: argparse.Namespace) -> int:
     """Resolve and print the configuration."""
-    from wlbfmu.config import config_keys, config_to_dict
+    from wlbfmu.config import config_keys, config_to_dict, toml_value
 
     values = config_to_dict(bearing_from(args))
     units = {k.key: k.unit for k in config_keys()}
@@ -49,5 +33,5 @@ def run(args: argparse.Namespace) -> int:
     print("# wlbfmu configuration: SI units, angles in degrees; reuse with --config FILE.toml")
     for key, value in values.items():
         unit = f"  # {units[key]}" if units[key] else ""
-        print(f"{key:<{width}} = {_toml_value(value):<14}{unit}".rstrip())
+        print(f"{key:<{width}} = {toml_value(value):<14}{unit}".rstrip())
     return 0
