@@ -204,7 +204,7 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
     merit_prev = math.inf
     it = 0
     gm_total = 0
-    lu = None
+    lu = lu_cav = None
     seen: set[bytes] = set()
     monotone = False
     while True:
@@ -241,6 +241,7 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
             lu = spla.splu(problem._csc(J), permc_spec="MMD_AT_PLUS_A")
         except RuntimeError:
             break
+        lu_cav = cav
         dpu, dsf, gm, _ = two_block_solve(problem, lu, jh, factor, dpc, cav, phi.reshape(-1, 1),
                                          psi.reshape(-1, 1),
                                          max(GMRES_RTOL, min(GMRES_RTOL_MAX, 0.1 * res)))
@@ -270,4 +271,6 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
         dpc=dpc, factor=factor, jac=problem._csc(J), ge=Ge.reshape(nt * nu, 2),
         gv=Gv.reshape(nt * nu, 2), cavitated=cav, iterations=it, residual=res, success=success,
         shift=s, jh=jh, krylov_iterations=gm_total,
+        # As in the Winkler solve: the force Jacobian may eliminate δp with the last step's LU.
+        _lu_last_step=lu if success and lu_cav is not None and np.array_equal(lu_cav, cav) else None,
     )

@@ -118,7 +118,7 @@ class FilmState:
         pr = self.problem
         nt, rows, nu = pr.grid.n_theta, pr.grid.rows, pr.grid.unknown_rows
         if pr.influence is not None:
-            sol = self._ifm_sensitivities()[0]
+            sol = self._ifm_sensitivities(positions_only=approximate)[0]
             if sol.shape[1] == 2:  # only the position columns (force Jacobian): no velocities
                 sol = np.column_stack([sol, np.zeros_like(sol)])
         else:
@@ -139,14 +139,20 @@ class FilmState:
 
             pr = self.problem
             g = pr.grid
-            if self._lu is None:
-                self._lu = spla.splu(self.jac, permc_spec="MMD_AT_PLUS_A")
+            if positions_only and self._lu is None and self._lu_last_step is not None:
+                # The Newton search's Jacobian: δp eliminated with the last step's LU (same
+                # ruptured set, a quadratically small step away), as the Winkler solve does.
+                lu = self._lu_last_step
+            else:
+                if self._lu is None:
+                    self._lu = spla.splu(self.jac, permc_spec="MMD_AT_PLUS_A")
+                lu = self._lu
             dn = self.dpc * self.factor
             r_psi = np.zeros((g.n_theta * g.rows, 4))
             for j, n in enumerate((g.cos, g.sin)):
                 r_psi[:, j] = pr.nonlocal_deformation(dn * n[:, None]).ravel()
             rtol = JACOBIAN_RTOL if positions_only else SENSITIVITY_RTOL
-            dp, ds, _, ok = two_block_solve(pr, self._lu, self.jh, self.factor, self.dpc,
+            dp, ds, _, ok = two_block_solve(pr, lu, self.jh, self.factor, self.dpc,
                                             self.cavitated,
                                             np.column_stack([self.ge, self.gv])[:, :need],
                                             r_psi[:, :need], rtol)
