@@ -58,9 +58,9 @@ def test_failed_case_is_logged_and_kept(monkeypatch, caplog):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_executor_says_where_it_runs(workers, caplog):
-    from wlbfmu.sweep import executor
+    from wlbfmu.executors import executor
 
-    with caplog.at_level(logging.INFO, logger="wlbfmu.sweep"), executor(workers) as pool:
+    with caplog.at_level(logging.INFO, logger="wlbfmu.executors"), executor(workers) as pool:
         assert (pool is None) == (workers == 1)
-    messages = [r.getMessage() for r in caplog.records if r.name == "wlbfmu.sweep"]
+    messages = [r.getMessage() for r in caplog.records if r.name == "wlbfmu.executors"]
     assert messages == ([] if workers == 1 else ["running on 2 local worker processes"])

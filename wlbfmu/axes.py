@@ -1,0 +1,103 @@
+"""Swept axes: a key and its values, in the units a person types.
+
+``load`` [N], ``speed`` [r/min], ``mu`` (alias ``friction.mu``, ``dynamics.friction``) [-], or
+any configuration key of :func:`wlbfmu.config.config_keys` in that key's unit
+(``surface.roughness`` [m], ``grooves.width_deg`` [deg] ...), parsed from the command line's
+``KEY:START:STOP:N`` and ``KEY=V1,V2,...``. Used by :mod:`wlbfmu.maps`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from solver.errors import InputError
+
+from .config import key_unit
+
+__all__ = ["OPERATING_UNITS", "RPM", "Axis", "parse_axis", "parse_values"]
+
+RPM = math.pi / 30.0  # rad/s per r/min
+_MU_KEYS = frozenset({"mu", "friction.mu", "dynamics.friction"})
+#: The operating keys (swept like configuration keys, but not in the configuration) and their units.
+OPERATING_UNITS = {"load": "N", "speed": "r/min", "mu": "-"}
+
+
+def _canonical(key: str) -> str:
+    key = key.strip()
+    if key in _MU_KEYS:
+        return "mu"
+    if key in ("load", "speed"):
+        return key
+    key_unit(key)  # raises ConfigError naming an unknown key, with close matches
+    return key
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A swept key and its values in the key's user unit.
+
+    Attributes
+    ----------
+    key : str
+        ``load``, ``speed``, ``mu`` or a configuration key.
+    values : tuple of float
+    """
+
+    key: str
+    values: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "key", _canonical(self.key))
+        if not self.values:
+            raise InputError(self.key, self.values, "at least one value")
+        for v in self.values:
+            if not math.isfinite(v):
+                raise InputError(self.key, v, "finite values")
+
+    @property
+    def unit(self) -> str:
+        """The unit of ``values`` ("-" dimensionless)."""
+        if self.key in OPERATING_UNITS:
+            return OPERATING_UNITS[self.key]
+        return key_unit(self.key)
+
+    @property
+    def label(self) -> str:
+        """``key [unit]`` for axes and headers."""
+        return f"{self.key} [{self.unit}]"
+
+
+def parse_axis(text: str) -> Axis:
+    """``KEY:START:STOP:N`` (N evenly spaced values, ends included) to an :class:`Axis`.
+
+    Raises
+    ------
+    InputError
+        Malformed text (says what was expected and what came).
+    """
+    parts = text.split(":")
+    if len(parts) != 4:
+        raise InputError("axis", text, "KEY:START:STOP:N, e.g. load:500:8000:16")
+    key, start, stop, n = parts
+    try:
+        lo, hi, count = float(start), float(stop), int(n)
+    except ValueError:
+        raise InputError("axis", text, "numbers START, STOP and an integer N in KEY:START:STOP:N") from None
+    if count < 1 or (count == 1 and lo != hi):
+        raise InputError(f"{key}: N", count, "N ≥ 2 (or N = 1 with START = STOP)")
+    return Axis(key, tuple(float(v) for v in np.linspace(lo, hi, count)))
+
+
+def parse_values(text: str) -> Axis:
+    """``KEY=V1,V2,...`` to an :class:`Axis`."""
+    key, sep, rest = text.partition("=")
+    if not sep or not key.strip():
+        raise InputError("values", text, "KEY=V1,V2,..., e.g. speed=50,100,200")
+    try:
+        values = tuple(float(v) for v in rest.split(",") if v.strip())
+    except ValueError:
+        raise InputError(key.strip(), rest, "comma-separated numbers") from None
+    return Axis(key, values)

@@ -1,0 +1,56 @@
+"""Where sweeps, maps and calibrations run: a local process pool or a Dask scheduler.
+
+Everything that fans work out (:func:`wlbfmu.maps.run_map`, :func:`wlbfmu.speed_sweep.speed_sweep`,
+calibration) takes any ``concurrent.futures.Executor``; :func:`executor` makes one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from collections.abc import Iterator
+from concurrent.futures import Executor
+
+from solver.errors import InputError
+
+from .errors import MissingDependencyError
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["executor"]
+
+
+@contextlib.contextmanager
+def executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Executor | None]:
+    """The executor a sweep runs on.
+
+    Parameters
+    ----------
+    workers : int
+        Local processes (1: run in this process, no pool).
+    scheduler : str, optional
+        Address of a Dask distributed scheduler (``tcp://HOST:PORT``); needs the ``dask`` extra.
+
+    Yields
+    ------
+    concurrent.futures.Executor or None
+    """
+    if scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise MissingDependencyError("distributed", "dask", "a Dask scheduler") from None
+        with Client(scheduler) as client:
+            logger.info("running on the Dask scheduler at %s", scheduler)
+            yield client.get_executor()
+        return
+    if int(workers) < 1:
+        raise InputError("workers", workers, "an integer ≥ 1")
+    if int(workers) == 1:
+        yield None
+        return
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=int(workers)) as pool:
+        logger.info("running on %d local worker processes", int(workers))
+        yield pool
