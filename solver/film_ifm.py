@@ -57,18 +57,18 @@ MAX_FILM_CHANGE = 0.5  # as in solver.reynolds: largest change of the film per s
 ARMIJO = 1e-4
 
 
-def h_stencil(problem, p, h, factor, u_half, vel) -> np.ndarray:
+def h_stencil(problem, p, h, factor, u_half, vel, J) -> np.ndarray:
     """∂R/∂h on the five-point stencil (self, E, W, N, S) of every unknown node [m/(Pa·s)/m].
 
-    Two kernel calls, with ∂h/∂p = 1 and = 0: the kernel's Jacobian entries are affine in the
-    local ∂h/∂p of each stencil node, so their difference is ∂R/∂h. It includes the entries on
-    the end rows, which the pressure pattern drops (p = 0 there) but the deformation moves.
+    The kernel's Jacobian entries are affine in the local ∂h/∂p of each stencil node, so one
+    more kernel call, with ∂h/∂p raised by 1 m/Pa everywhere, differs from the solve's own ``J``
+    (at ∂h/∂p = α f, not yet with the ruptured rows held) by exactly ∂R/∂h. It includes the
+    entries on the end rows, which the pressure pattern drops (p = 0 there) but the deformation
+    moves. (In SI, |∂R/∂h| · 1 m/Pa exceeds the conductances by many orders, so the difference
+    loses nothing to cancellation.)
     """
-    one = np.ones_like(h)
-    J1 = problem._assemble(p, h, one, factor, u_half, vel)[2]
-    J0 = problem._assemble(p, h, 0.0 * one, factor, u_half, vel)[2]
-    return J1 - J0
-
+    J1 = problem._assemble(p, h, problem.alpha * factor + 1.0, factor, u_half, vel)[2]
+    return J1 - J
 
 
 def _stencil_apply(problem, jh: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -230,7 +230,7 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
         key = np.packbits(cav).tobytes()
         monotone = monotone or key in seen
         seen.add(key)
-        jh = h_stencil(problem, p, h, factor, u_half, vel)
+        jh = h_stencil(problem, p, h, factor, u_half, vel, J)
         _hold_ruptured(cav, diag, J, Ge, Gv)
         if scale == 0.0:
             p[:] = 0.0
@@ -261,7 +261,7 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
         p = p + step * dp
         s = s + step * ds
         it += 1
-    jh = h_stencil(problem, p, h, factor, u_half, vel)
+    jh = h_stencil(problem, p, h, factor, u_half, vel, J)
     _hold_ruptured(cav, diag, J, Ge, Gv)
     success = bool(res <= tol and worst <= MAX_LOCAL_ITERATIONS)
     p_out = np.where(np.pad(cav, ((0, 0), (1, rows - 1 - nu))), 0.0, p)
