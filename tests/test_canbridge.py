@@ -24,9 +24,9 @@ import pytest
 from wlbfmu.canbridge.api import DEFAULT_PARAMS, replay_log
 from wlbfmu.canbridge.api import monitor_bus as monitor
 from wlbfmu.canbridge.replay import ReplaySettings, _intervals
-from wlbfmu.canbridge.runner import FmuRunner
 from wlbfmu.cli import main
 from wlbfmu.errors import MappingError
+from wlbfmu.fmu.runner import OUTPUTS, FmuRunner, output_index
 
 ROOT = Path(__file__).resolve().parents[1]
 RIG = ROOT / "examples" / "rig"
@@ -68,9 +68,10 @@ def test_replay_matches_the_fmu_run_directly(shipped, bearing_fmu):
     r = shipped
     assert r.t.size > 5_000  # 141 s at 0.02 s
     h = ReplaySettings().step
+    i = output_index("lambda_max")
     with FmuRunner(bearing_fmu, DEFAULT_PARAMS) as fmu:
-        lam = np.array([fmu.step(k * h, h, w, n)[0][0] for k, (w, n) in enumerate(zip(r.load, r.speed,
-                                                                                        strict=True))])
+        lam = np.array([fmu.step(k * h, h, w, n)[i] for k, (w, n) in enumerate(zip(r.load, r.speed,
+                                                                                     strict=True))])
     np.testing.assert_array_equal(lam, r.outputs["lambda_max"])
     # the verdict comes from watched steps only (the 20 r/min holds dip below the test table)
     assert _intervals(r.t, (lam > 0) & r.watched, h) == r.unstable_intervals
@@ -111,8 +112,13 @@ def test_replay_writes_mf4_results(bearing_fmu, tmp_path, capsys):
     assert lam.unit == "1/s"
     assert lam.samples.size == len(csv_rows) - 1
     first = [float(v) for v in csv_rows[1].split(",")]
-    assert lam.samples[0] == pytest.approx(first[3], rel=1e-5)  # CSV keeps 6 significant digits
+    column = csv_rows[0].split(",").index("lambda_max")
+    assert lam.samples[0] == pytest.approx(first[column], rel=1e-5)  # CSV keeps 6 significant digits
     assert lam.timestamps[0] == pytest.approx(first[0], abs=1e-6)
+    # every channel carries the unit the FMU itself declares (its modelDescription.xml)
+    declared = _declared_outputs(bearing_fmu)
+    assert {name: mdf.get(name).unit for name in ("W", "n", *OUTPUTS)} == {
+        name: declared[name][1] for name in ("W", "n", *OUTPUTS)}
 
 
 def test_cli_replay_json_and_files(bearing_fmu, tmp_path, capsys):
@@ -129,7 +135,21 @@ def test_cli_replay_json_and_files(bearing_fmu, tmp_path, capsys):
     written = json.loads((tmp_path / "summary.json").read_text())
     assert written["unstable_intervals"] == d["unstable_intervals"]
     header = (tmp_path / "replay.csv").read_text().splitlines()[0].split(",")
-    assert header[:4] == ["t_s", "W_n", "n_rpm", "lambda_max"]
+    # every output the FMU declares, Real ones first, then Boolean, then Integer
+    declared = _declared_outputs(bearing_fmu)
+    by_type = [n for kind in ("Real", "Boolean", "Integer") for n, (k, _) in declared.items()
+               if k == kind and n not in ("W", "n")]
+    assert header == ["t_s", "W_n", "n_rpm", *by_type]
+
+
+def _declared_outputs(fmu) -> dict[str, tuple[str, str]]:
+    """{name: (type, unit or "")} of the FMU's inputs W, n and its outputs, read from its
+    modelDescription.xml (value-reference order)."""
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu))
+    return {v.name: (v.type, v.unit or "") for v in md.modelVariables
+            if v.causality == "output" or v.name in ("W", "n")}
 
 
 # --- test 2: virtual bus round trip --------------------------------------------------------------

@@ -10,9 +10,9 @@ import can
 import pytest
 
 from wlbfmu.canbridge import api
-from wlbfmu.canbridge.runner import FmuRunner
 from wlbfmu.cli import main
 from wlbfmu.errors import InputError
+from wlbfmu.fmu.runner import FmuRunner
 
 from .can_helpers import BLF, DBC
 

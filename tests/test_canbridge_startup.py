@@ -34,7 +34,7 @@ def test_a_replay_imports_only_what_it_needs(bearing_fmu, tmp_path, monkeypatch)
 
 
 def test_the_fmu_is_unpacked_once_per_content(bearing_fmu, tmp_path, monkeypatch):
-    from wlbfmu.canbridge.runner import FmuRunner
+    from wlbfmu.fmu.runner import FmuRunner
 
     monkeypatch.setenv("WLBFMU_CACHE_DIR", str(tmp_path / "cache"))
     with FmuRunner(bearing_fmu) as a:

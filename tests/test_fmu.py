@@ -26,7 +26,7 @@ from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
-from wlbfmu.canbridge.runner import capturing_callbacks  # noqa: E402
+from wlbfmu.fmu.runner import capturing_callbacks  # noqa: E402
 
 RPM = math.pi / 30
 #: Test 3, at table nodes: the FMU evaluates the node's own record; 1 % (the issue's figure).

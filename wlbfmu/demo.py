@@ -40,23 +40,21 @@ def rig_files() -> tuple[Path, Path]:
 
 def _ramp_run(fmu: Path, load: float, duration: float, step: float) -> dict[str, np.ndarray]:
     """Up (geometric in time) then down, inputs held per step, through :class:`FmuRunner`."""
-    from .canbridge.runner import FLAGS, OUTPUTS, FmuRunner
+    from .fmu.runner import FmuRunner, columns
 
     n_steps = round(duration / step)
     half = n_steps // 2
     lo, hi = RAMP_RPM
     up = lo * (hi / lo) ** (np.arange(half) / max(half - 1, 1))
     speeds = np.concatenate([up, up[::-1], [lo] * (n_steps - 2 * half)])
-    reals, flags = [], []
+    rows = []
     with FmuRunner(fmu) as r:
         for k, n in enumerate(speeds):
             out = r.step(k * step, step, load, float(n))
             if out is None:
                 raise RuntimeError(f"the FMU refused a step at W = {load} N, n = {n} rpm: {r.last_message()}")
-            reals.append(out[0])
-            flags.append(out[1])
-    res = {name: np.array([row[i] for row in reals]) for i, name in enumerate(OUTPUTS)}
-    res.update({name: np.array([row[i] for row in flags]) for i, name in enumerate(FLAGS)})
+            rows.append(out)
+    res = columns(rows)
     res["time"] = (np.arange(n_steps) + 1) * step
     res["speed"] = speeds
     return res

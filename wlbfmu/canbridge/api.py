@@ -8,6 +8,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..errors import InputError, MappingError
+from ..fmu.runner import FmuRunner
 from .decode import SKIP_REASONS, FrameDecoder
 from .mapping import DEFAULT_MAPS, parse_map, resolve_maps
 from .replay import (
@@ -19,7 +20,6 @@ from .replay import (
     replay_frames,
     result_message,
 )
-from .runner import FmuRunner
 
 logger = logging.getLogger(__name__)
 

@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .runner import FLAGS, OUTPUTS
+from ..fmu.interface import by_name
+from ..fmu.runner import OUTPUTS
 
 if TYPE_CHECKING:
     from .replay import ReplayResult
@@ -17,14 +18,21 @@ if TYPE_CHECKING:
 __all__ = ["write_csv", "write_mf4", "write_plot", "write_summary"]
 
 
+def _unit(name: str) -> str:
+    """The FMU's unit of variable ``name`` ("" when dimensionless)."""
+    return by_name()[name].unit or ""
+
+
 def write_csv(result: ReplayResult, path: str | Path) -> Path:
-    """Time, inputs and outputs per step."""
+    """Time, inputs and outputs per step: columns ``t_s``, ``W_n``, ``n_rpm`` (input, underscore,
+    its FMU unit in lower case), then every output of :data:`~wlbfmu.fmu.runner.OUTPUTS` in the
+    FMU's units (flags as 0/1)."""
     path = Path(path)
-    names = [*OUTPUTS, *FLAGS]
+    inputs = [f"{name}_{_unit(name).lower()}" for name in ("W", "n")]
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["t_s", "W_n", "n_rpm", *names])
-        cols = [result.outputs[n] for n in names]
+        w.writerow(["t_s", *inputs, *OUTPUTS])
+        cols = [result.outputs[n] for n in OUTPUTS]
         for i in range(result.t.size):
             w.writerow([f"{result.t[i]:.6f}", f"{result.load[i]:.6g}", f"{result.speed[i]:.6g}",
                         *(f"{c[i]:.6g}" if c.dtype != bool else int(c[i]) for c in cols)])
@@ -45,14 +53,14 @@ def write_mf4(result: ReplayResult, path: str | Path) -> Path:
         from ..errors import MissingDependencyError
 
         raise MissingDependencyError("asammdf", "mf4", "writing MF4 results") from None
-    units = {"lambda_max": "1/s", "frequency": "Hz", "xi": "m", "kappa": "m", "zeta": "m", "v_xi": "m/s",
-             "v_kappa": "m/s", "v_zeta": "m/s", "eccentricity": "-", "h_min": "m", "contact_load": "N",
-             "friction_torque": "N.m"}
     t = np.asarray(result.t, float)
-    signals = [Signal(result.load, t, name="W", unit="N"), Signal(result.speed, t, name="n", unit="rpm")]
-    for name in (*OUTPUTS, *FLAGS):
-        values = np.asarray(result.outputs[name], float if name in OUTPUTS else np.uint8)
-        signals.append(Signal(values, t, name=name, unit=units.get(name, "")))
+    signals = [Signal(result.load, t, name="W", unit=_unit("W")),
+               Signal(result.speed, t, name="n", unit=_unit("n"))]
+    kinds = by_name()
+    dtype = {"Real": float, "Boolean": np.uint8, "Integer": np.int64}
+    for name in OUTPUTS:  # the FMU's own units (its variable table)
+        values = np.asarray(result.outputs[name], dtype[kinds[name].type])
+        signals.append(Signal(values, t, name=name, unit=_unit(name)))
     mdf = MDF(version="4.10")
     mdf.append(signals, comment="wlbfmu replay: bearing FMU outputs on the log's time base")
     path = Path(path)

@@ -33,15 +33,19 @@ from typing import Any
 
 import numpy as np
 
+from ..fmu.interface import by_name
+from ..fmu.runner import FmuRunner, columns, output_index
 from .decode import SKIP_REASONS, FrameDecoder
 from .outputs import write_csv, write_mf4, write_plot, write_summary
-from .runner import FLAGS, OUTPUTS, FmuRunner
 from .source import LogSource
 
 __all__ = ["NOT_WATCHED_REASONS", "LogSource", "ReplayResult", "ReplaySettings", "Replayer", "result_message",
            "write_csv", "write_mf4", "write_plot", "write_summary"]
 
 RESULT_MESSAGE = "BearingStatus"
+#: Positions of the outputs the replay itself reads in a step's values.
+_LAMBDA, _FREQUENCY, _V_XI, _V_KAPPA, _STABLE, _OUT_OF_RANGE = (
+    output_index(n) for n in ("lambda_max", "frequency", "v_xi", "v_kappa", "stable", "out_of_range"))
 logger = logging.getLogger(__name__)
 
 #: Frames in a row going back in time that mark a log written by blocks, not a glitch.
@@ -118,7 +122,7 @@ class ReplayResult:
     load, speed : ndarray
         Inputs held over each step: W [N], n [rpm].
     outputs : dict of ndarray
-        :data:`~wlbfmu.canbridge.runner.OUTPUTS` and flags per step.
+        Every FMU output per step (:data:`~wlbfmu.fmu.runner.OUTPUTS`), typed as declared.
     counts : Counter
         ``read``, ``decoded`` and every skip reason; ``fmu_refused`` steps.
     unstable_intervals : list of [t_start, t_end]
@@ -197,8 +201,8 @@ class ReplayResult:
             "result_frames_ignored": c["result_frames_ignored"],
             "fmu_messages": self.messages[-20:],
             "wall_seconds": self.seconds,
-            "units": {"unstable_intervals": "s", "alarms.t": "s", "lambda_max": "1/s", "gaps": "s",
-                      "not_watched": "s"},
+            "units": {"unstable_intervals": "s", "alarms.t": "s", "gaps": "s", "not_watched": "s",
+                      "lambda_max": by_name()["lambda_max"].unit},
         }
 
 
@@ -249,8 +253,7 @@ class Replayer:
         self._t: list[float] = []
         self._load: list[float] = []
         self._speed: list[float] = []
-        self._reals: list = []
-        self._flags: list = []
+        self._rows: list = []  # each step's outputs, in OUTPUTS order
         self.gaps: list = []
         self.alarms: list = []
         self._alarm = False
@@ -351,28 +354,26 @@ class Replayer:
                 self._not_watched(t_end - h, t_end, "missing_input",
                                   f"no value of {', '.join(stale)} for more than {self.s.input_timeout:g} s")
                 watched = False
-            elif out[1][1]:  # out_of_range: the FMU clamped the inputs to its table
+            elif out[_OUT_OF_RANGE]:  # out_of_range: the FMU clamped the inputs to its table
                 self._not_watched(t_end - h, t_end, "out_of_table",
                                   f"W = {load:.6g} N, n = {speed:.6g} rpm outside the FMU's table")
                 watched = False
             else:
                 watched = True
         self._last_out = out
-        reals, flags = out
         self._t.append(t_end)
         self._load.append(load)
         self._speed.append(speed)
-        self._reals.append(reals)
-        self._flags.append(flags)
+        self._rows.append(out)
         self._watched.append(watched)
-        v2 = reals[5] ** 2 + reals[6] ** 2  # journal velocity² (ξ, κ)
+        v2 = out[_V_XI] ** 2 + out[_V_KAPPA] ** 2  # journal velocity² (ξ, κ)
         self._vel.append(v2)
         self._vel_sum += v2
         if len(self._vel) > max(1, round(self.s.rms_window / h)):
             self._vel_sum -= self._vel.popleft()
         if not watched:  # no alarm change and no result frame from a held or clamped output
             return
-        lam = reals[0]
+        lam = out[_LAMBDA]
         if not self._alarm and lam > self.s.hysteresis:
             self._alarm = True
             self.alarms.append({"t": round(t_end, 6), "event": "on", "lambda_max": lam})
@@ -382,7 +383,7 @@ class Replayer:
             self.alarms.append({"t": round(t_end, 6), "event": "off", "lambda_max": lam})
             logger.info("alarm off at t = %.2f s: lambda_max = %.4g 1/s < %g", t_end, lam, -self.s.hysteresis)
         if self.publish is not None and t_end >= self._next_publish:
-            self._publish(t_end, reals, flags)
+            self._publish(t_end, out)
             self._next_publish = t_end + self.s.publish_every
 
     def _not_watched(self, start: float, end: float, reason: str, detail: str) -> None:
@@ -400,7 +401,7 @@ class Replayer:
         last_nw = self._nw[-1] if self._nw else None
         current = last_nw is not None and self._t and abs(last_nw["end"] - self._t[-1]) < 1e-9
         return {"t": max(self.last_t, 0.0), "W": self.held.get("W"), "n": self.held.get("n"),
-                "lambda_max": self._reals[-1][0] if self._reals else None, "watched": watched,
+                "lambda_max": self._rows[-1][_LAMBDA] if self._rows else None, "watched": watched,
                 "reason": last_nw["reason"] if (current and not watched) else None,
                 "alarm": self._alarm, "alarms": len(self.alarms), "counts": dict(self.counts),
                 "not_watched_s": sum(iv["end"] - iv["start"] for iv in self._nw), "steps": self.k}
@@ -409,10 +410,10 @@ class Replayer:
         """RMS journal velocity over the last window [m/s]."""
         return math.sqrt(max(self._vel_sum, 0.0) / max(len(self._vel), 1))
 
-    def _publish(self, t_end: float, reals, flags) -> None:
+    def _publish(self, t_end: float, out: list) -> None:
         import can
 
-        values = {"LambdaMax": reals[0], "Stable": int(bool(flags[0])), "Frequency": reals[1],
+        values = {"LambdaMax": out[_LAMBDA], "Stable": int(bool(out[_STABLE])), "Frequency": out[_FREQUENCY],
                   "VibrationRms": self.vibration_rms() * 1e3}
         values = {k: _clip(self.result.get_signal_by_name(k), v) for k, v in values.items()}
         data = self.result.encode(values)
@@ -427,10 +428,7 @@ class Replayer:
             self.counts["time_glitch"] += 1
         if self.last_t > -math.inf:
             self.advance_to(self.last_t)
-        reals = np.array(self._reals, float).reshape(-1, len(OUTPUTS))
-        flags = np.array(self._flags, bool).reshape(-1, len(FLAGS))
-        outputs = {name: reals[:, i] for i, name in enumerate(OUTPUTS)}
-        outputs.update({name: flags[:, i] for i, name in enumerate(FLAGS)})
+        outputs = columns(self._rows)
         t = np.array(self._t)
         watched = np.array(self._watched, bool)
         last_t = max(self.last_t, 0.0)

@@ -1,4 +1,10 @@
-"""The bearing FMU stepped through fmpy's ``FMU2Slave`` (one instance, fixed inputs W and n)."""
+"""The bearing FMU stepped through fmpy's ``FMU2Slave``: one instance, inputs W and n held over
+each communication step, every output recorded.
+
+The recorded outputs are the FMU's own (:data:`wlbfmu.fmu.interface.VARIABLES`): the Real ones,
+then the Boolean, then the Integer ones, each in value-reference order (:data:`OUTPUTS`), so that an
+output added to the table is recorded, written to CSV and MF4, without another list to edit.
+"""
 
 from __future__ import annotations
 
@@ -11,13 +17,34 @@ import tempfile
 from pathlib import Path
 
 from ..errors import FmuRunError, InputError, MappingError
+from . import interface
 
-__all__ = ["OUTPUTS", "FmuRunner", "capturing_callbacks"]
+__all__ = ["FLAGS", "OUTPUTS", "FmuRunner", "capturing_callbacks", "columns", "output_index"]
 
-#: Real outputs recorded every step, then the Boolean ones.
-OUTPUTS = ("lambda_max", "frequency", "xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta", "eccentricity",
-           "h_min", "contact_load", "friction_torque")
-FLAGS = ("stable", "out_of_range", "saturated")
+#: Types of the recorded outputs, in the order they are read each step (one fmpy call per type).
+_TYPES = ("Real", "Boolean", "Integer")
+#: Outputs recorded every step: the table's Real outputs, then its Boolean and Integer ones.
+OUTPUTS: tuple[str, ...] = tuple(name for kind in _TYPES for name in interface.outputs(kind))
+#: The Boolean outputs (flags), a part of :data:`OUTPUTS`.
+FLAGS: tuple[str, ...] = interface.outputs("Boolean")
+
+
+def output_index(name: str) -> int:
+    """Position of output ``name`` in a step's values (:data:`OUTPUTS`)."""
+    return OUTPUTS.index(name)
+
+
+def columns(rows: list) -> dict:
+    """Steps' values (each a list in :data:`OUTPUTS` order) as one array per output, typed as the
+    FMU declares it (Real: float, Boolean: bool, Integer: int)."""
+    import numpy as np
+
+    table = np.array(rows, float).reshape(-1, len(OUTPUTS))  # bools and ints are exact in a float
+    kinds = interface.by_name()
+    dtype = {"Real": float, "Boolean": bool, "Integer": np.int64}
+    return {name: table[:, i].astype(dtype[kinds[name].type]) for i, name in enumerate(OUTPUTS)}
+
+
 #: Unpacked FMUs kept in the cache (the least recently used beyond this are removed).
 CACHE_KEEP = 8
 
@@ -131,7 +158,7 @@ class FmuRunner:
         except Exception as exc:  # noqa: BLE001 - fmpy raises zip, XML and validation errors alike
             raise InputError("fmu", str(path), f"a readable FMU ({exc})") from None
         self.variables = {v.name: v for v in self.md.modelVariables}
-        missing = [n for n in ("W", "n", *OUTPUTS, *FLAGS) if n not in self.variables]
+        missing = [n for n in ("W", "n", *OUTPUTS) if n not in self.variables]
         if missing:
             lacks = ", ".join(missing)
             raise InputError("fmu", str(path), f"a wlbfmu bearing FMU (this one lacks {lacks})")
@@ -157,8 +184,7 @@ class FmuRunner:
             self.close()
             raise FmuRunError(f"the FMU failed to initialise: {exc}; {self.last_message()}") from None
         self._in = [self.variables["W"].valueReference, self.variables["n"].valueReference]
-        self._out = [self.variables[n].valueReference for n in OUTPUTS]
-        self._flags = [self.variables[n].valueReference for n in FLAGS]
+        self._vrs = [[self.variables[n].valueReference for n in interface.outputs(kind)] for kind in _TYPES]
         self._closed = False
 
     def _table_meta(self) -> dict:
@@ -196,21 +222,23 @@ class FmuRunner:
     def last_message(self) -> str:
         return self.log[-1][1] if self.log else "(no log message)"
 
-    def step(self, t: float, h: float, load: float, speed: float):
+    def step(self, t: float, h: float, load: float, speed: float) -> list | None:
         """One communication step with inputs held at (W [N], n [rpm]).
 
         Returns
         -------
-        (reals, flags) or None
-            Outputs after the step (:data:`OUTPUTS`, :data:`FLAGS`); None when the FMU refused
-            the step (its log says why; the state is unchanged).
+        list or None
+            The outputs after the step, in the order of :data:`OUTPUTS` (floats, then bools, then
+            ints; :func:`output_index` finds one); None when the FMU refused the step (its log
+            says why; the state is unchanged).
         """
         self.fmu.setReal(self._in, [load, speed])
         try:
             self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         except self._refused:
             return None
-        return self.fmu.getReal(self._out), self.fmu.getBoolean(self._flags)
+        reals, bools, ints = self._vrs
+        return self.fmu.getReal(reals) + self.fmu.getBoolean(bools) + self.fmu.getInteger(ints)
 
     def close(self) -> None:
         if getattr(self, "_closed", False):
