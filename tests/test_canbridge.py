@@ -23,7 +23,8 @@ import pytest
 
 from wlbfmu.canbridge.api import DEFAULT_PARAMS, replay_log
 from wlbfmu.canbridge.api import monitor_bus as monitor
-from wlbfmu.canbridge.replay import ReplaySettings, _intervals
+from wlbfmu.canbridge.replay import ReplaySettings
+from wlbfmu.canbridge.result import intervals
 from wlbfmu.cli import main
 from wlbfmu.errors import MappingError
 from wlbfmu.fmu.runner import OUTPUTS, FmuRunner, output_index
@@ -74,9 +75,9 @@ def test_replay_matches_the_fmu_run_directly(shipped, bearing_fmu):
                                                                                      strict=True))])
     np.testing.assert_array_equal(lam, r.outputs["lambda_max"])
     # the verdict comes from watched steps only (the 20 r/min holds dip below the test table)
-    assert _intervals(r.t, (lam > 0) & r.watched, h) == r.unstable_intervals
+    assert intervals(r.t, (lam > 0) & r.watched, h) == r.unstable_intervals
     # the programme: unstable at the low-speed steps of each pressure, stable at the high ones
-    raw = _intervals(r.t, lam > 0, h)
+    raw = intervals(r.t, lam > 0, h)
     assert len(raw) == 2
     (a0, b0), (a1, b1) = raw
     assert a0 == pytest.approx(0.0, abs=0.02)

@@ -88,7 +88,7 @@ def test_mf4_units_are_the_table_units(tmp_path):
 def test_the_summary_names_the_table_unit_of_lambda_max():
     from collections import Counter
 
-    from wlbfmu.canbridge.replay import ReplayResult
+    from wlbfmu.canbridge.result import ReplayResult
 
     r = ReplayResult(np.zeros(0), np.zeros(0), np.zeros(0), columns([]), Counter(), [], [], [], 0.0)
     assert r.summary()["units"]["lambda_max"] == interface.by_name()["lambda_max"].unit

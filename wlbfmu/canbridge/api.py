@@ -11,15 +11,10 @@ from ..errors import InputError, MappingError
 from ..fmu.runner import FmuRunner
 from .decode import SKIP_REASONS, FrameDecoder
 from .mapping import DEFAULT_MAPS, parse_map, resolve_maps
-from .replay import (
-    BLOCK_RUN,
-    LogSource,
-    Replayer,
-    ReplayResult,
-    ReplaySettings,
-    replay_frames,
-    result_message,
-)
+from .publish import result_message
+from .replay import BLOCK_RUN, Replayer, ReplaySettings, replay_frames
+from .result import ReplayResult
+from .source import LogSource
 
 logger = logging.getLogger(__name__)
 

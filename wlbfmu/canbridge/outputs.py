@@ -13,7 +13,7 @@ from ..fmu.interface import by_name
 from ..fmu.runner import OUTPUTS
 
 if TYPE_CHECKING:
-    from .replay import ReplayResult
+    from .result import ReplayResult
 
 __all__ = ["write_csv", "write_mf4", "write_plot", "write_summary"]
 

@@ -28,21 +28,20 @@ import math
 import time
 from collections import Counter, deque
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..fmu.interface import by_name
 from ..fmu.runner import FmuRunner, columns, output_index
-from .decode import SKIP_REASONS, FrameDecoder
-from .outputs import write_csv, write_mf4, write_plot, write_summary
-from .source import LogSource
+from .decode import FrameDecoder
+from .outputs import write_csv, write_mf4, write_plot, write_summary  # re-exported: the CLI imports them here
+from .publish import result_message, status_frame
+from .result import NOT_WATCHED_REASONS, ReplayResult, intervals
 
-__all__ = ["NOT_WATCHED_REASONS", "LogSource", "ReplayResult", "ReplaySettings", "Replayer", "result_message",
-           "write_csv", "write_mf4", "write_plot", "write_summary"]
+__all__ = ["BLOCK_RUN", "NOT_WATCHED_REASONS", "ReplayResult", "ReplaySettings", "Replayer", "replay_frames",
+           "result_message", "write_csv", "write_mf4", "write_plot", "write_summary"]
 
-RESULT_MESSAGE = "BearingStatus"
 #: Positions of the outputs the replay itself reads in a step's values.
 _LAMBDA, _FREQUENCY, _V_XI, _V_KAPPA, _STABLE, _OUT_OF_RANGE = (
     output_index(n) for n in ("lambda_max", "frequency", "v_xi", "v_kappa", "stable", "out_of_range"))
@@ -50,13 +49,6 @@ logger = logging.getLogger(__name__)
 
 #: Frames in a row going back in time that mark a log written by blocks, not a glitch.
 BLOCK_RUN = 20
-
-#: Why an interval of the log was not watched.
-NOT_WATCHED_REASONS = (
-    "missing_input",  # an input had no value, or none younger than input_timeout
-    "fmu_refused",  # the FMU refused the step (its log message is the detail)
-    "out_of_table",  # the inputs were outside the FMU's table (it clamped them)
-)
 
 
 @dataclass(frozen=True)
@@ -109,112 +101,6 @@ class ReplaySettings:
         check_finite("rms_window", self.rms_window, 0.0, 1e6, lo_open=True, unit="s")
         check_finite("filter", self.filter, 0.0, 1e3, unit="s")
         check_finite("input_timeout", self.input_timeout, 0.0, 1e6, lo_open=True, unit="s")
-
-
-@dataclass
-class ReplayResult:
-    """Everything a replay produced.
-
-    Attributes
-    ----------
-    t : ndarray
-        End time of each FMU step, log time [s].
-    load, speed : ndarray
-        Inputs held over each step: W [N], n [rpm].
-    outputs : dict of ndarray
-        Every FMU output per step (:data:`~wlbfmu.fmu.runner.OUTPUTS`), typed as declared.
-    counts : Counter
-        ``read``, ``decoded`` and every skip reason; ``fmu_refused`` steps.
-    unstable_intervals : list of [t_start, t_end]
-        Where λ_max > 0 (log time, s).
-    alarms : list of dict
-        λ_max alarm events with hysteresis: ``{"t", "event": "on"|"off", "lambda_max"}``.
-    gaps : list of [t_start, t_end]
-        Silences longer than ``settings.gap``.
-    t0 : float
-        Absolute timestamp of the first frame [s].
-    truncated : str or None
-        The BLF header says the file was longer (see :mod:`wlbfmu.canbridge.source`).
-    published : int
-        Result frames sent.
-    not_watched : list of dict
-        ``{"start", "end", "reason", "detail"}`` (log time, s; reason in
-        :data:`NOT_WATCHED_REASONS`), in time order.
-    watched : ndarray of bool
-        Per step: watched (see the module docstring).
-    read_error : str or None
-        What stopped the reading of the log before its end (the rest of it is unknown).
-    last_t : float
-        Log time of the last frame accepted [s].
-    reordered : str or None
-        Set when the log was written by blocks and replayed in timestamp order (says so).
-    """
-
-    t: np.ndarray
-    load: np.ndarray
-    speed: np.ndarray
-    outputs: dict
-    counts: Counter
-    unstable_intervals: list
-    alarms: list
-    gaps: list
-    t0: float
-    truncated: str | None = None
-    published: int = 0
-    messages: list = field(default_factory=list)
-    seconds: float = 0.0
-    not_watched: list = field(default_factory=list)
-    watched: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
-    read_error: str | None = None
-    last_t: float = 0.0
-    reordered: str | None = None
-
-    @property
-    def watched_fully(self) -> bool:
-        """Every part of the log was watched and the whole file was read."""
-        return not self.not_watched and self.truncated is None and self.read_error is None
-
-    def summary(self) -> dict[str, Any]:
-        """JSON-ready summary (log time in s)."""
-        c = self.counts
-        lam = self.outputs.get("lambda_max", np.empty(0))
-        return {
-            "unstable_intervals": [[round(a, 6), round(b, 6)] for a, b in self.unstable_intervals],
-            "alarms": self.alarms,
-            "gaps": [[round(a, 6), round(b, 6)] for a, b in self.gaps],
-            "frames": {"read": c["read"], "decoded": c["decoded"], **{r: c[r] for r in SKIP_REASONS}},
-            **{r: c[r] for r in SKIP_REASONS},
-            "steps": int(self.t.size),
-            "fmu_refused": c["fmu_refused"],
-            "out_of_range_steps": int(np.sum(self.outputs.get("out_of_range", np.zeros(0, bool)))),
-            "saturated_steps": int(np.sum(self.outputs.get("saturated", np.zeros(0, bool)))),
-            "lambda_max_range": [float(lam.min()), float(lam.max())] if lam.size else None,
-            "log_seconds": float(self.t[-1]) if self.t.size else 0.0,
-            "truncated": self.truncated,
-            "read_error": self.read_error,
-            "reordered": self.reordered,
-            "not_watched": [{**iv, "start": round(iv["start"], 6), "end": round(iv["end"], 6)}
-                            for iv in self.not_watched],
-            "not_watched_seconds": round(sum(iv["end"] - iv["start"] for iv in self.not_watched), 6),
-            "watched_fully": self.watched_fully,
-            "published": self.published,
-            "result_frames_ignored": c["result_frames_ignored"],
-            "fmu_messages": self.messages[-20:],
-            "wall_seconds": self.seconds,
-            "units": {"unstable_intervals": "s", "alarms.t": "s", "gaps": "s", "not_watched": "s",
-                      "lambda_max": by_name()["lambda_max"].unit},
-        }
-
-
-def result_message(db):
-    """The DBC message results are published in (``BearingStatus``), or a MappingError."""
-    from ..errors import MappingError
-
-    try:
-        return db.get_message_by_name(RESULT_MESSAGE)
-    except KeyError:
-        raise MappingError(f"publishing results needs message {RESULT_MESSAGE!r} (LambdaMax, Stable, "
-                           "Frequency, VibrationRms) in the DBC") from None
 
 
 class Replayer:
@@ -411,14 +297,8 @@ class Replayer:
         return math.sqrt(max(self._vel_sum, 0.0) / max(len(self._vel), 1))
 
     def _publish(self, t_end: float, out: list) -> None:
-        import can
-
-        values = {"LambdaMax": out[_LAMBDA], "Stable": int(bool(out[_STABLE])), "Frequency": out[_FREQUENCY],
-                  "VibrationRms": self.vibration_rms() * 1e3}
-        values = {k: _clip(self.result.get_signal_by_name(k), v) for k, v in values.items()}
-        data = self.result.encode(values)
-        self.publish(can.Message(arbitration_id=self.result.frame_id, data=data, is_extended_id=False,
-                                 timestamp=(self.t0 or 0.0) + t_end))
+        self.publish(status_frame(self.result, (self.t0 or 0.0) + t_end, out[_LAMBDA], out[_STABLE],
+                                  out[_FREQUENCY], self.vibration_rms()))
         self.published += 1
 
     def finish(self, truncated: str | None = None, read_error: str | None = None) -> ReplayResult:
@@ -442,31 +322,9 @@ class Replayer:
             nw.insert(0, {"start": 0.0, "end": self.sim_start, "reason": "missing_input",
                           "detail": f"no value of {late} yet"})
         return ReplayResult(t, np.array(self._load), np.array(self._speed), outputs, self.counts,
-                            _intervals(t, (outputs["lambda_max"] > 0) & watched, self.s.step), self.alarms,
+                            intervals(t, (outputs["lambda_max"] > 0) & watched, self.s.step), self.alarms,
                             self.gaps, self.t0 or 0.0, truncated, self.published, list(self._messages),
                             time.perf_counter() - self._wall, nw, watched, read_error, last_t, self.reordered)
-
-
-def _clip(signal, value: float) -> float:
-    lo = signal.minimum if signal.minimum is not None else -math.inf
-    hi = signal.maximum if signal.maximum is not None else math.inf
-    if signal.minimum is None or signal.maximum is None:
-        bits = signal.length
-        raw_lo, raw_hi = (-(2 ** (bits - 1)), 2 ** (bits - 1) - 1) if signal.is_signed else (0, 2**bits - 1)
-        lo = max(lo, raw_lo * signal.scale + signal.offset)
-        hi = min(hi, raw_hi * signal.scale + signal.offset)
-    return min(max(value, lo), hi)
-
-
-def _intervals(t: np.ndarray, mask: np.ndarray, step: float) -> list:
-    """[start, end] of runs of True; a step's interval is (t − step, t]."""
-    out = []
-    if t.size == 0:
-        return out
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
-    for a, b in zip(edges[::2], edges[1::2], strict=True):
-        out.append([float(t[a] - step), float(t[b - 1])])
-    return out
 
 
 def replay_frames(frames: Iterable, replayer: Replayer, progress: Callable[[int, float], None] | None = None,
