@@ -25,15 +25,20 @@ from .test_fmu import Slave  # noqa: E402
 
 POINTS = 50
 SEED = 20261215
-#: Typical agreement: measured on the test table, 47 of 50 points within 1 1/s + 5 %; required of
-#: at least 90 % of the points.
-TYPICAL_ATOL, TYPICAL_RTOL, TYPICAL_SHARE = 1.0, 0.05, 0.90  # 1/s, -, -
-#: Worst agreement: measured 24 1/s at λ = 46 1/s (6842 N, 187 r/min), where the cross-coupled
-#: coefficients (k_κξ, b_κξ) are interpolated to 5-12 % across 1000 N × 1.67× speed cells near a
-#: change of the least-stable mode, and λ_max is sensitive to them. A finer table is the remedy.
-WORST_ATOL, WORST_RTOL = 5.0, 0.6  # 1/s, -
-#: Signs must agree wherever the solver's |λ_max| exceeds this [1/s] (the typical tolerance).
-SIGN_BAND = 1.0
+#: Typical agreement, 1 1/s + 5 % (the interpolation error of the coefficients on this coarse table
+#: away from the steep high-load region): measured 49 of 50 points; required of at least 95 % (the
+#: one outside is the worst point below).
+TYPICAL_ATOL, TYPICAL_RTOL, TYPICAL_SHARE = 1.0, 0.05, 0.95  # 1/s, -, -
+#: Worst agreement: measured 3.5 1/s at λ = −6.3 1/s (6525 N, 483 r/min). The corners of its
+#: 1000 N × 1.67× speed cell span −74 to +25 1/s and the least-stable mode changes across it (a
+#: real root at three corners, the 1.2 kHz bush mode at the fourth); the coefficients are
+#: interpolated to ~5 % there, and with the solver's coefficients substituted λ_max is the solver's.
+#: Bound: 4 1/s + 20 %, 5.3 1/s at that point (margin for the solver's own changes of the table).
+WORST_ATOL, WORST_RTOL = 4.0, 0.2  # 1/s, -
+#: Signs must agree wherever the solver's |λ_max| exceeds this [1/s]: the typical interpolation
+#: error, inside which λ_max near 0 may legitimately land on either side (measured: the signs agree
+#: at all 50 points, the smallest |λ_max| among them 0.47 1/s).
+SIGN_BAND = TYPICAL_ATOL
 
 
 def _points():
