@@ -85,7 +85,7 @@ def evaluate_group(task: GroupTask) -> tuple[dict[str, Any] | str, Any]:
     result : PointResult or None
         The solution (a warm start for the next evaluation of this group).
     """
-    from .point import operating_point, point_modes, point_to_dict
+    from .point import operating_point, operating_point_modes, point_to_dict
 
     if task.bearing is None:
         return task.message, None
@@ -104,7 +104,7 @@ def evaluate_group(task: GroupTask) -> tuple[dict[str, Any] | str, Any]:
     d = point_to_dict(result)
     d["lambda_max"], d["frequency_hz"] = {}, {}
     for mu in task.mus:
-        m = point_modes(result, task.bearing, mu)
+        m = operating_point_modes(result, task.bearing, mu)
         d["lambda_max"][mu] = float(m.lambda_max)
         d["frequency_hz"][mu] = float(m.frequency)
     return d, result

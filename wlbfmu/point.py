@@ -13,8 +13,8 @@ if TYPE_CHECKING:
     from solver.stability import Modes
 
 __all__ = [
-    "LOAD_RANGE", "POINT_UNITS", "SPEED_RANGE_RPM", "modes_to_dict", "operating_point", "point_modes",
-    "point_to_dict",
+    "LOAD_RANGE", "POINT_UNITS", "SPEED_RANGE_RPM", "modes_to_dict", "operating_point",
+    "operating_point_modes", "point_to_dict",
 ]
 
 #: Valid load range [N] and speed range [r/min] (the speed bound is the solver's 1e5 rad/s).
@@ -86,8 +86,13 @@ def operating_point(
     return solve_point(bearing if bearing is not None else Bearing(), op, guess)
 
 
-def point_modes(result: PointResult, bearing: Bearing | None = None, mu: float | None = None) -> Modes:
-    """Eigen-analysis of a solved point at μ_c = ``mu`` (default: the bearing's ``friction.mu``).
+def operating_point_modes(result: PointResult, bearing: Bearing | None = None,
+                          mu: float | None = None) -> Modes:
+    """Eigen-analysis of a point from :func:`operating_point`, given its bearing configuration,
+    at μ_c = ``mu`` (default: the bearing's ``friction.mu``), with ``mu`` checked.
+
+    The user-facing face of :func:`solver.stability.point_modes`, which takes the configuration's
+    ``dynamics`` block and an unchecked friction coefficient.
 
     Parameters
     ----------
@@ -133,7 +138,7 @@ def point_to_dict(result: PointResult, modes: Modes | None = None, mu: float | N
     ----------
     result : PointResult
     modes : Modes, optional
-        Its eigen-analysis (:func:`point_modes`), adding the keys of :func:`modes_to_dict`.
+        Its eigen-analysis (:func:`operating_point_modes`), adding the keys of :func:`modes_to_dict`.
     mu : float, optional
         The μ_c ``modes`` was computed at.
 

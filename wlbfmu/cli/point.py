@@ -32,12 +32,12 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Solve and print the point."""
-    from wlbfmu.point import operating_point, point_modes, point_to_dict
+    from wlbfmu.point import operating_point, operating_point_modes, point_to_dict
 
     bearing = bearing_from(args)
     result = operating_point(args.load, args.speed, bearing)
     mu = bearing.dynamics.friction if args.mu is None else args.mu
-    d = point_to_dict(result, point_modes(result, bearing, mu), mu)
+    d = point_to_dict(result, operating_point_modes(result, bearing, mu), mu)
     if args.json:
         print_json(d)
     else:
