@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+from .constants import FRICTION_RANGE, LOAD_RANGE_N, RAD_S_PER_RPM, SPEED_CHECK_RPM, SPEED_RANGE_RAD_S
 from .errors import InputError, check_finite
 
 # Bush deformation models: none; the local thin layer (Winkler, consistent with Eq. 38); the
@@ -375,7 +376,7 @@ class Dynamics:
         check_finite("dynamics.support_stiffness", self.support_stiffness, 0.0, 1e14,
                      lo_open=True, unit="N/m")
         check_finite("dynamics.damping_ratio", self.damping_ratio, 0.0, 10.0)
-        check_finite("dynamics.friction", self.friction, 0.0, 2.0)
+        check_finite("dynamics.friction", self.friction, *FRICTION_RANGE)
         if self.bush_coupling not in BUSH_COUPLINGS:
             raise InputError("dynamics.bush_coupling", self.bush_coupling,
                              " or ".join(repr(m) for m in BUSH_COUPLINGS))
@@ -425,16 +426,16 @@ class OperatingPoint:
     speed: float
 
     def __post_init__(self) -> None:
-        check_finite("load", self.load, 0.0, 1e8, lo_open=True, unit="N")
-        check_finite("speed", self.speed, -1e5, 1e5, unit="rad/s")
+        check_finite("load", self.load, *LOAD_RANGE_N, lo_open=True, unit="N")
+        check_finite("speed", self.speed, *SPEED_RANGE_RAD_S, unit="rad/s")
 
     @classmethod
     def from_rpm(cls, load: float, rpm: float) -> OperatingPoint:
         """Build from a speed in revolutions per minute."""
-        rpm_f = check_finite("speed", rpm, -1e6, 1e6, unit="r/min")
-        return cls(load=load, speed=rpm_f * 2.0 * math.pi / 60.0)
+        rpm_f = check_finite("speed", rpm, *SPEED_CHECK_RPM, unit="r/min")
+        return cls(load=load, speed=rpm_f * RAD_S_PER_RPM)
 
     @property
     def rpm(self) -> float:
         """Speed in revolutions per minute."""
-        return self.speed * 60.0 / (2.0 * math.pi)
+        return self.speed / RAD_S_PER_RPM

@@ -30,6 +30,7 @@ import numpy as np
 import scipy.linalg
 
 from . import _response_jit as rj
+from .constants import FRICTION_RANGE
 from .errors import InputError, check_finite
 from .params import BUSH_COUPLINGS, Dynamics
 from .stability import contact_forcing
@@ -71,7 +72,7 @@ def forcing_direction(contact_stiffness: float, attitude: float, friction: float
     """
     kc = check_finite("k_c", contact_stiffness, 0.0, 1e15, unit="N/m")
     phi = check_finite("attitude", attitude, -math.pi, math.pi, unit="rad")
-    mu = check_finite("mu_c", friction, 0.0, 2.0)
+    mu = check_finite("mu_c", friction, *FRICTION_RANGE)
     if coupling not in BUSH_COUPLINGS:
         raise InputError("dynamics.bush_coupling", coupling, " or ".join(map(repr, BUSH_COUPLINGS)))
     return kc * contact_forcing(coupling, math.cos(phi), math.sin(phi), mu)

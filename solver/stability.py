@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .constants import FRICTION_RANGE
 from .errors import InputError, check_finite
 from .params import Dynamics
 from .results import PointResult
@@ -56,7 +57,7 @@ def system_matrices(k: np.ndarray, b: np.ndarray, contact_stiffness: float, atti
         raise InputError("k/b", (k.shape, b.shape), "two 2×2 matrices")
     kc = check_finite("k_c", contact_stiffness, 0.0, 1e15, unit="N/m")
     phi = check_finite("attitude", attitude, -math.pi, math.pi, unit="rad")
-    mu = dynamics.friction if friction is None else check_finite("mu_c", friction, 0.0, 2.0)
+    mu = dynamics.friction if friction is None else check_finite("mu_c", friction, *FRICTION_RANGE)
     c, s = math.cos(phi), math.sin(phi)
     mj, mb, ks = dynamics.journal_mass, dynamics.bush_mass, dynamics.support_stiffness
     cs = 2.0 * dynamics.damping_ratio * math.sqrt(ks * mb)

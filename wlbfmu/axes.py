@@ -17,9 +17,8 @@ from solver.errors import InputError
 
 from .config import key_unit
 
-__all__ = ["OPERATING_UNITS", "RPM", "Axis", "parse_axis", "parse_values"]
+__all__ = ["OPERATING_UNITS", "Axis", "parse_axis", "parse_values"]
 
-RPM = math.pi / 30.0  # rad/s per r/min
 _MU_KEYS = frozenset({"mu", "friction.mu", "dynamics.friction"})
 #: The operating keys (swept like configuration keys, but not in the configuration) and their units.
 OPERATING_UNITS = {"load": "N", "speed": "r/min", "mu": "-"}

@@ -195,11 +195,11 @@ def _target(i: int, raw: Any, common: tuple[tuple[str, Any], ...]) -> Target:
     for field in ("load", "speed", "quantity", "value"):
         if field not in raw:
             raise _err(where, field, None, f"a {field} (every target needs load, speed, quantity, value)")
-    from .point import LOAD_RANGE, SPEED_RANGE_RPM
+    from solver.constants import FRICTION_RANGE, LOAD_RANGE_N, SPEED_RANGE_RPM
 
-    load = _number(where, "load", raw["load"], *LOAD_RANGE, lo_open=True, unit="N")
+    load = _number(where, "load", raw["load"], *LOAD_RANGE_N, lo_open=True, unit="N")
     speed = _number(where, "speed", raw["speed"], *SPEED_RANGE_RPM, unit="r/min")
-    mu = None if "mu" not in raw else _number(where, "mu", raw["mu"], 0.0, 2.0)
+    mu = None if "mu" not in raw else _number(where, "mu", raw["mu"], *FRICTION_RANGE)
     quantity = _quantity(where, raw["quantity"])
     value = raw["value"]
     if quantity == "stable":

@@ -18,11 +18,12 @@ from typing import Any
 
 import numpy as np
 
+from solver.constants import DEFAULT_LOAD_N, DEFAULT_SPEED_RPM, RAD_S_PER_RPM
 from solver.errors import InputError
 from solver.params import Bearing
 from solver.sweep import Case, Line, run_lines
 
-from .axes import OPERATING_UNITS, RPM, Axis
+from .axes import OPERATING_UNITS, Axis
 from .config import load_config
 
 __all__ = ["MapSpec", "StabilityMap", "map_to_csv", "plot_map", "run_map"]
@@ -52,8 +53,8 @@ class MapSpec:
     preset: str | None = None
     config: str | None = None
     overrides: tuple[str, ...] = ()
-    load: float = 2500.0
-    speed: float = 400.0
+    load: float = DEFAULT_LOAD_N
+    speed: float = DEFAULT_SPEED_RPM
     mu: float | None = None
 
     def __post_init__(self) -> None:
@@ -130,7 +131,7 @@ def _lines(spec: MapSpec) -> tuple[list[Line], int | None]:
             if chain is not None:
                 local[keys[chain]] = chain_values[j]
             load = local.get("load", spec.load)
-            speed = local.get("speed", spec.speed) * RPM
+            speed = local.get("speed", spec.speed) * RAD_S_PER_RPM
             cases.append(Case(bearing, float(load), float(speed)))
             index = [0] * len(keys)
             for i, jj in zip(outer, outer_idx, strict=True):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
+from solver.constants import FRICTION_RANGE, LOAD_RANGE_N, RAD_S_PER_RPM, SPEED_RANGE_RPM
 from solver.errors import check_finite
 from solver.params import Bearing, OperatingPoint
 from solver.results import PointResult
@@ -13,13 +14,8 @@ if TYPE_CHECKING:
     from solver.stability import Modes
 
 __all__ = [
-    "LOAD_RANGE", "POINT_UNITS", "SPEED_RANGE_RPM", "modes_to_dict", "operating_point",
-    "operating_point_modes", "point_to_dict",
+    "POINT_UNITS", "modes_to_dict", "operating_point", "operating_point_modes", "point_to_dict",
 ]
-
-#: Valid load range [N] and speed range [r/min] (the speed bound is the solver's 1e5 rad/s).
-LOAD_RANGE = (0.0, 1e8)
-SPEED_RANGE_RPM = (-9.5e5, 9.5e5)
 
 #: Unit of every numeric entry of :func:`point_to_dict` ("-" = dimensionless).
 POINT_UNITS = {
@@ -78,7 +74,7 @@ def operating_point(
     ConvergenceError
         The film or equilibrium solve did not converge.
     """
-    load = check_finite("load", load_N, *LOAD_RANGE, lo_open=True, unit="N")
+    load = check_finite("load", load_N, *LOAD_RANGE_N, lo_open=True, unit="N")
     rpm = check_finite("speed", speed_rpm, *SPEED_RANGE_RPM, unit="r/min")
     from solver import solve_point  # the numerical core (numba) loads on first use
 
@@ -105,7 +101,7 @@ def operating_point_modes(result: PointResult, bearing: Bearing | None = None,
     from solver.stability import point_modes as _modes
 
     dyn = (bearing if bearing is not None else Bearing()).dynamics
-    return _modes(result, dyn, None if mu is None else check_finite("mu", mu, 0.0, 2.0))
+    return _modes(result, dyn, None if mu is None else check_finite("mu", mu, *FRICTION_RANGE))
 
 
 def modes_to_dict(modes: Modes, mu: float) -> dict[str, Any]:
@@ -153,7 +149,7 @@ def point_to_dict(result: PointResult, modes: Modes | None = None, mu: float | N
     eq = result.equilibrium
     d = {
         "load": _num(result.load),
-        "speed_rpm": _num(result.speed * 60.0 / (2.0 * math.pi)),
+        "speed_rpm": _num(result.speed / RAD_S_PER_RPM),
         "eccentricity": _num(eq.eccentricity),
         "attitude_deg": _num(math.degrees(eq.attitude)),
         "h_min": _num(eq.h_min),

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import csv
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from solver.constants import FRICTION_RANGE, RAD_S_PER_RPM
 from solver.errors import check_finite
 from solver.params import Bearing
 
@@ -70,7 +70,7 @@ def point_response(load_N: float, speed_rpm: float, bearing: Bearing | None = No
     from wlbfmu.point import operating_point
 
     bearing = bearing if bearing is not None else Bearing()
-    mu_c = bearing.dynamics.friction if mu is None else check_finite("mu", mu, 0.0, 2.0)
+    mu_c = bearing.dynamics.friction if mu is None else check_finite("mu", mu, *FRICTION_RANGE)
     check_finite("output_rate", output_rate, 0.0, 1e9, lo_open=True, unit="Hz")
     dt = check_finite("dt", dt, 0.0, 1e-2, lo_open=True, unit="s")
     point = operating_point(load_N, speed_rpm, bearing)
@@ -121,7 +121,7 @@ def plot_response(pr: PointResponse, path: str | Path) -> Path:
         ax.set_xlabel("t [s]")
     p = pr.point
     verdict = "unstable" if r.lambda_max > 0 else "stable"
-    fig.suptitle(f"W = {p.load:g} N, n = {p.speed * 30 / math.pi:g} r/min, μ_c = {pr.mu:g}: "
+    fig.suptitle(f"W = {p.load:g} N, n = {p.speed / RAD_S_PER_RPM:g} r/min, μ_c = {pr.mu:g}: "
                  f"λ_max = {r.lambda_max:.4g} 1/s ({verdict}); q rms {pr.excitation.rms * 1e6:.3g} µm, "
                  f"{r.method}, Δt = {r.dt:g} s", fontsize=9)
     fig.tight_layout()

@@ -15,10 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from solver.constants import RAD_S_PER_RPM
 from solver.params import Bearing
 from solver.sweep import SpeedScan, SpeedScanTask, run_lines, scan_speed
-
-from .axes import RPM
 
 __all__ = ["plot_speed_sweep", "speed_sweep", "speed_sweep_to_csv", "speed_sweep_to_dict"]
 
@@ -38,13 +37,13 @@ def speed_sweep(bearing: Bearing, loads: Sequence[float], speeds_rpm: Sequence[f
     mu : float
         μ_c [-].
     """
-    tasks = [SpeedScanTask(bearing, float(w), tuple(float(s) * RPM for s in speeds_rpm), float(mu))
+    tasks = [SpeedScanTask(bearing, float(w), tuple(float(s) * RAD_S_PER_RPM for s in speeds_rpm), float(mu))
              for w in loads]
     return run_lines(tasks, pool, progress, task=scan_speed)  # type: ignore[arg-type]
 
 
 def _rpm_list(crossings) -> float | list[float] | None:
-    v = [c.speed / RPM for c in crossings]
+    v = [c.speed / RAD_S_PER_RPM for c in crossings]
     return None if not v else (v[0] if len(v) == 1 else v)
 
 
@@ -63,7 +62,7 @@ def speed_sweep_to_dict(scans: list[SpeedScan]) -> dict[str, Any]:
         "crossings_converged": [all(c.converged for c in (*s.critical, *s.liftoff)) for s in scans],
         "curves": [{
             "load": s.load,
-            "speed_rpm": [p.speed / RPM for p in s.points],
+            "speed_rpm": [p.speed / RAD_S_PER_RPM for p in s.points],
             "lambda_max": [num(p.lambda_max[0]) for p in s.points],
             "contact_load": [num(p.contact_load) for p in s.points],
             "contact_fraction": [num(p.contact_fraction) for p in s.points],
@@ -84,9 +83,9 @@ def speed_sweep_to_csv(scans: list[SpeedScan], path: str | Path) -> Path:
                     "k_c_n_per_m", "h_min_m", "regime", "converged", "message"])
         for s in scans:
             for p in s.points:
-                w.writerow([s.load, f"{p.speed / RPM:.6g}", f"{p.lambda_max[0]:.6g}", f"{p.contact_load:.6g}",
-                            f"{p.contact_fraction:.6g}", f"{p.contact_stiffness:.6g}", f"{p.h_min:.6g}",
-                            p.regime, p.converged, p.message])
+                w.writerow([s.load, f"{p.speed / RAD_S_PER_RPM:.6g}", f"{p.lambda_max[0]:.6g}",
+                            f"{p.contact_load:.6g}", f"{p.contact_fraction:.6g}",
+                            f"{p.contact_stiffness:.6g}", f"{p.h_min:.6g}", p.regime, p.converged, p.message])
     return path
 
 
@@ -97,21 +96,19 @@ def plot_speed_sweep(scans: list[SpeedScan], path: str | Path) -> Path:
     fig = Figure(figsize=(6.5, 8))
     axs = fig.subplots(3, 1, sharex=True)
     for s in scans:
-        rpm = np.array([p.speed / RPM for p in s.points])
+        rpm = np.array([p.speed / RAD_S_PER_RPM for p in s.points])
         lam = np.array([p.lambda_max[0] for p in s.points])
         line, = axs[0].plot(rpm, lam, "o-", ms=3, label=f"W = {s.load:g} N")
         axs[1].plot(rpm, [p.contact_load for p in s.points], "o-", ms=3, color=line.get_color())
         # k_c falls by decades towards lift-off; floor it at 1 N/m for the log axis
         kc = np.maximum([p.contact_stiffness for p in s.points], 1.0)
         axs[2].plot(rpm, kc, "o-", ms=3, color=line.get_color())
-        for c in s.critical:
-            axs[0].axvline(c.speed / RPM, color=line.get_color(), ls="--", lw=1)
-            axs[0].annotate(f"critical {c.speed / RPM:.0f} r/min", (c.speed / RPM, 0.0), fontsize=7,
-                            rotation=90, va="bottom", color=line.get_color())
-        for c in s.liftoff:
-            axs[1].axvline(c.speed / RPM, color=line.get_color(), ls=":", lw=1)
-            axs[1].annotate(f"lift-off {c.speed / RPM:.0f} r/min", (c.speed / RPM, 0.0), fontsize=7,
-                            rotation=90, va="bottom", color=line.get_color())
+        marks = ((axs[0], s.critical, "critical", "--"), (axs[1], s.liftoff, "lift-off", ":"))
+        for ax, crossings, what, ls in marks:
+            for n in (c.speed / RAD_S_PER_RPM for c in crossings):
+                ax.axvline(n, color=line.get_color(), ls=ls, lw=1)
+                ax.annotate(f"{what} {n:.0f} r/min", (n, 0.0), fontsize=7, rotation=90, va="bottom",
+                            color=line.get_color())
     axs[0].axhline(0.0, color="k", lw=0.8)
     axs[0].set_yscale("symlog", linthresh=10.0)
     axs[0].set_ylabel("λ_max [1/s]")

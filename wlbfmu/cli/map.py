@@ -6,6 +6,8 @@ import argparse
 import time
 from typing import Any
 
+from solver.constants import DEFAULT_LOAD_N, DEFAULT_SPEED_RPM
+
 from ._common import executor_options, output_folder, print_json, progress_bar
 
 
@@ -24,10 +26,10 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
     p.add_argument("--x", required=True, metavar="KEY:START:STOP:N", help="horizontal axis")
     p.add_argument("--y", required=True, metavar="KEY:START:STOP:N", help="vertical axis")
     p.add_argument("--at", metavar="KEY=V1,V2,...", help="one panel per value of a third key")
-    p.add_argument("--load", type=float, default=2500.0, metavar="N",
-                   help="load W [N] where it is not swept (default 2500)")
-    p.add_argument("--speed", type=float, default=400.0, metavar="RPM",
-                   help="speed n [r/min] where it is not swept (default 400)")
+    p.add_argument("--load", type=float, default=DEFAULT_LOAD_N, metavar="N",
+                   help=f"load W [N] where it is not swept (default {DEFAULT_LOAD_N:g})")
+    p.add_argument("--speed", type=float, default=DEFAULT_SPEED_RPM, metavar="RPM",
+                   help=f"speed n [r/min] where it is not swept (default {DEFAULT_SPEED_RPM:g})")
     p.add_argument("--mu", type=float, metavar="MU", help="μ_c where it is not swept "
                    "(default: the configuration's friction.mu)")
     p.add_argument("--out", required=True, metavar="DIR", help="folder for map.csv and the PNGs")

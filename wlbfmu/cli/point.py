@@ -5,11 +5,9 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._common import bearing_from, fmt, print_json
+from solver.constants import DEFAULT_LOAD_N, DEFAULT_SPEED_RPM
 
-#: The paper's Table 3 case.
-DEFAULT_LOAD = 2500.0
-DEFAULT_SPEED = 400.0
+from ._common import bearing_from, fmt, print_json
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -19,10 +17,10 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
         description="Solve one steady operating point: journal equilibrium, lubrication regime, "
                     "water-film stiffness and damping, asperity contact stiffness.",
     )
-    p.add_argument("--load", type=float, default=DEFAULT_LOAD, metavar="N",
-                   help=f"external radial load W [N] (default {DEFAULT_LOAD:g})")
-    p.add_argument("--speed", type=float, default=DEFAULT_SPEED, metavar="RPM",
-                   help=f"journal speed n [r/min] (default {DEFAULT_SPEED:g})")
+    p.add_argument("--load", type=float, default=DEFAULT_LOAD_N, metavar="N",
+                   help=f"external radial load W [N] (default {DEFAULT_LOAD_N:g})")
+    p.add_argument("--speed", type=float, default=DEFAULT_SPEED_RPM, metavar="RPM",
+                   help=f"journal speed n [r/min] (default {DEFAULT_SPEED_RPM:g})")
     p.add_argument("--mu", type=float, metavar="MU",
                    help="boundary friction coefficient μ_c for the eigen-analysis "
                         "(default: the configuration's friction.mu, 0.2 [A])")

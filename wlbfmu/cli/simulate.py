@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from solver.constants import DEFAULT_LOAD_N, DEFAULT_SPEED_RPM
+
 from ._common import bearing_from, fmt, output_folder, print_json
 
 
@@ -16,8 +18,10 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
                     "3-DOF system (exact discretisation; --method rk4 for the check). Writes "
                     "response.csv and response.png (velocity and acceleration of ξ, κ, ζ).",
     )
-    p.add_argument("--load", type=float, default=2500.0, metavar="N", help="load W [N] (default 2500)")
-    p.add_argument("--speed", type=float, default=400.0, metavar="RPM", help="speed n [r/min] (default 400)")
+    p.add_argument("--load", type=float, default=DEFAULT_LOAD_N, metavar="N",
+                   help=f"load W [N] (default {DEFAULT_LOAD_N:g})")
+    p.add_argument("--speed", type=float, default=DEFAULT_SPEED_RPM, metavar="RPM",
+                   help=f"speed n [r/min] (default {DEFAULT_SPEED_RPM:g})")
     p.add_argument("--mu", type=float, metavar="MU", help="μ_c (default: the configuration's friction.mu)")
     p.add_argument("--time", type=float, default=2.0, metavar="S", help="simulated time [s] (default 2)")
     p.add_argument("--dt", type=float, default=1e-6, metavar="S", help="time step [s] (default 1e-6)")

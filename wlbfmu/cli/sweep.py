@@ -37,6 +37,7 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
 
 
 def _loads(text: str) -> list[float]:
+    from solver.constants import LOAD_RANGE_N
     from solver.errors import check_finite
     from wlbfmu.errors import InputError
 
@@ -46,13 +47,14 @@ def _loads(text: str) -> list[float]:
         raise InputError("--load", text, "comma-separated loads in newtons, e.g. 2025,4050") from None
     if not values:
         raise InputError("--load", text, "at least one load [N]")
-    return [check_finite("load", v, 0.0, 1e8, lo_open=True, unit="N") for v in values]
+    return [check_finite("load", v, *LOAD_RANGE_N, lo_open=True, unit="N") for v in values]
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep and print the crossings."""
     import numpy as np
 
+    from solver.constants import FRICTION_RANGE, SPEED_RANGE_RPM
     from solver.errors import check_finite
     from wlbfmu.errors import InputError
     from wlbfmu.sweep import (
@@ -64,12 +66,12 @@ def run(args: argparse.Namespace) -> int:
     )
 
     loads = _loads(args.load)
-    lo = check_finite("--from", args.start, 0.0, 9.5e5, lo_open=True, unit="r/min")
-    hi = check_finite("--to", args.stop, lo, 9.5e5, lo_open=True, unit="r/min")
+    lo = check_finite("--from", args.start, 0.0, SPEED_RANGE_RPM[1], lo_open=True, unit="r/min")
+    hi = check_finite("--to", args.stop, lo, SPEED_RANGE_RPM[1], lo_open=True, unit="r/min")
     if args.points < 2:
         raise InputError("--points", args.points, "an integer ≥ 2")
     bearing = bearing_from(args)
-    mu = bearing.dynamics.friction if args.mu is None else check_finite("mu", args.mu, 0.0, 2.0)
+    mu = bearing.dynamics.friction if args.mu is None else check_finite("mu", args.mu, *FRICTION_RANGE)
     speeds = np.geomspace(lo, hi, args.points)
     with executor(args.workers, args.scheduler) as pool:
         scans = speed_sweep(bearing, loads, speeds, mu, pool, progress_bar("sweep"))
