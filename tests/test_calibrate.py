@@ -152,6 +152,32 @@ def test_bad_free_exit_2_one_line(case: str, tmp_path: Path, capsys: pytest.Capt
     assert err.count("\n") == 1, err
     assert err.startswith("wlbfmu: error:"), err
     assert needle in err, err
+    # the message names the option the bad value came from (the library names its parameter)
+    option = "--max-nfev" if case == "max-nfev" else "--free = "
+    assert err.startswith(f"wlbfmu: error: {option}"), err
+
+
+@pytest.mark.parametrize(("items", "needle"), [
+    (["surface.asperity_density=1e9"], "KEY=LO:HI"),
+    (["grooves.offset_deg=0:45"], "in overrides: grooves.offset_deg=VALUE"),
+    (["surface.asperity_density=5e9:3e8"], "LO < HI"),
+    ([], "at least one free key"),
+])
+def test_parse_free_names_its_parameter_not_an_option(items: list[str], needle: str) -> None:
+    with pytest.raises(InputError) as info:
+        parse_free(items)
+    assert info.value.name == "free"
+    assert needle in str(info.value)
+    assert "--" not in str(info.value)
+
+
+def test_bad_free_table_names_the_targets_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Without --free the keys come from the file's free table, and the message says so."""
+    path = _write(tmp_path, '[free]\n"bush.deformation" = [0, 1]\n' + _TARGET)
+    status, _, err = _run(["calibrate", str(path), "--out", str(tmp_path / "o")], capsys)
+    assert status == 2, err
+    assert err.startswith(f"wlbfmu: error: {path}: free = 'bush.deformation'"), err
+    assert "--free" not in err, err
 
 
 def test_no_free_key_anywhere_is_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -269,7 +269,8 @@ def parse_free(items: Sequence[str] | Sequence[tuple[str, float, float]], preset
     ------
     InputError
         Malformed text, unknown or non-numeric key, LO ≥ HI, a start value with no number
-        (``auto``), a key named twice.
+        (``auto``), a key named twice, no key at all. Its ``name`` is ``"free"`` (the command
+        line says which option or file the keys came from).
     """
     start = config_to_dict(load_config(preset, config, overrides))
     out: list[FreeKey] = []
@@ -285,28 +286,28 @@ def parse_free(items: Sequence[str] | Sequence[tuple[str, float, float]], preset
                         raise ValueError
                     lo, hi = float(a), float(b)
                 except ValueError:
-                    raise InputError("--free", item, "KEY or KEY=LO:HI with numbers LO < HI") from None
+                    raise InputError("free", item, "KEY or KEY=LO:HI with numbers LO < HI") from None
         else:
             key, lo, hi = item
         try:
             key_unit(key)
         except ConfigError as exc:
-            raise InputError("--free", key, f"a configuration key ({exc})") from None
+            raise InputError("free", key, f"a configuration key ({exc})") from None
         canonical = next(k for k in start if k == key or (key == "friction.mu" and k == "dynamics.friction"))
         value = start[canonical]
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise InputError("--free", key, "a numeric key (its value here is "
-                             f"{value!r}; give a number with --set {key}=VALUE)")
+            raise InputError("free", key, "a numeric key (its value here is "
+                             f"{value!r}; give it a number in overrides: {key}=VALUE)")
         if not (math.isfinite(lo) or lo == -math.inf) or not (math.isfinite(hi) or hi == math.inf) \
                 or math.isnan(lo) or math.isnan(hi) or lo >= hi:
-            raise InputError(f"--free {key}", f"{lo:g}:{hi:g}", "bounds LO < HI")
+            raise InputError("free", f"{key}={lo:g}:{hi:g}", "bounds LO < HI")
         if any(f.key == canonical for f in out):
-            raise InputError("--free", key, "each key once")
+            raise InputError("free", key, "each key once")
         log = value > 0 and (lo > 0 or lo == -math.inf)
         out.append(FreeKey(canonical, lo, hi, log))
     if not out:
-        raise InputError("--free", "", "at least one free key (--free KEY[=LO:HI], or a free table in "
-                         "the targets file)")
+        raise InputError("free", "", "at least one free key KEY[=LO:HI] (or a free table in the "
+                         "targets file)")
     return tuple(out)
 
 

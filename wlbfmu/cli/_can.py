@@ -14,7 +14,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from ._common import print_json
+from ._common import as_options, print_json
 
 DEFAULT_FMU = "fmus/build/WlbfmuBearing.fmu"
 #: A run that finished with intervals not watched (or a log not read to its end).
@@ -119,12 +119,7 @@ def settings(args: argparse.Namespace):
 
 def flagged(exc):
     """The same error naming the command-line option instead of the library parameter."""
-    from wlbfmu.errors import InputError
-
-    flag = FLAGS.get(getattr(exc, "name", None))
-    if type(exc) is InputError and flag is not None:
-        return InputError(flag, exc.value, exc.expected.replace("dbc_strict=False", "--no-dbc-strict"))
-    return exc
+    return as_options(exc, FLAGS, {"dbc_strict=False": "--no-dbc-strict"})
 
 
 def report(result, args: argparse.Namespace, source: str) -> int:

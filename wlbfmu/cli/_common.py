@@ -79,6 +79,33 @@ def executor_options() -> argparse.ArgumentParser:
     return parent
 
 
+def as_options(exc: BaseException, flags: dict[str, str], phrases: dict[str, str] | None = None
+               ) -> BaseException:
+    """The same error in the words of the command line.
+
+    Library errors name their parameters (an :class:`~wlbfmu.errors.InputError` ``name``, and
+    phrases of its ``expected`` text); the command line names the options that set them.
+
+    Parameters
+    ----------
+    exc : Exception
+        Any error; only an ``InputError`` (exactly) whose ``name`` is in ``flags`` is translated.
+    flags : dict
+        Library parameter name -> the option (``{"free": "--free"}``).
+    phrases : dict, optional
+        Phrases of ``expected`` to replace (``{"overrides: ": "--set "}``).
+    """
+    from wlbfmu.errors import InputError
+
+    flag = flags.get(getattr(exc, "name", None))
+    if type(exc) is not InputError or flag is None:
+        return exc
+    expected = exc.expected
+    for library, option in (phrases or {}).items():
+        expected = expected.replace(library, option)
+    return InputError(flag, exc.value, expected)
+
+
 def output_folder(path: str) -> Path:
     """Create ``--out`` (and parents); an existing file there is an input error."""
     from wlbfmu.errors import InputError

@@ -7,7 +7,7 @@ import json
 import shlex
 from typing import Any
 
-from ._common import executor_options, output_folder, print_json, progress_bar
+from ._common import as_options, executor_options, output_folder, print_json, progress_bar
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -47,7 +47,12 @@ def run(args: argparse.Namespace) -> int:
     if args.max_nfev < 1:
         raise InputError("--max-nfev", args.max_nfev, "an integer ≥ 1")
     spec = read_targets(args.targets)
-    free = parse_free(args.free or spec.free, args.preset, args.config, args.overrides)
+    try:
+        free = parse_free(args.free or spec.free, args.preset, args.config, args.overrides)
+    except InputError as exc:
+        # keys from the command line (or, without --free, from the targets file's free table)
+        source = "--free" if args.free or not spec.free else f"{spec.path}: free"
+        raise as_options(exc, {"free": source}, {"in overrides: ": "with --set "}) from None
     out = output_folder(args.out)
     with executor(args.workers, args.scheduler) as pool:
         problem = Problem(spec.targets, free, args.preset, args.config, tuple(args.overrides), pool,
