@@ -34,7 +34,7 @@ from solver.stability import point_modes  # noqa: E402
 from wlbfmu.config import load_config  # noqa: E402
 from wlbfmu.executors import executor  # noqa: E402
 from wlbfmu.fmu.runtime import BearingRuntime, OperatingTable  # noqa: E402
-from wlbfmu.table import build_table, save_table, table_nodes  # noqa: E402
+from wlbfmu.fmu.table import build_table, save_table, table_nodes  # noqa: E402
 
 LOADS, SPEEDS = (500.0, 8000.0, 16), (10.0, 2000.0, 24)  # N, r/min: ``wlbfmu build``'s default
 SEED, RANDOM_POINTS = 20261215, 50

@@ -3,8 +3,9 @@
 ``wlbfmu build`` copies this script into the FMU as ``<module>_impl.py`` (the module named after
 the model, so that two FMUs never share a module name in one process), with a small entry script
 ``<module>.py`` subclassing :class:`WlbfmuBearing` under the model's name, next to
-``<module>_runtime.py`` (the NumPy run time, :mod:`wlbfmu.fmu.runtime`), ``<module>_interface.py``
-(the variable table, :mod:`wlbfmu.fmu.interface`) and ``wlbfmu_table.npz`` (the operating table).
+``<module>_runtime.py`` (the NumPy run time, :mod:`wlbfmu.fmu.runtime`) with its siblings
+``<module>_numerics.py``, ``_operating.py`` and ``_model.py``, ``<module>_interface.py`` (the
+variable table, :mod:`wlbfmu.fmu.interface`) and ``wlbfmu_table.npz`` (the operating table).
 At run time the importing process needs Python with NumPy; nothing of wlbfmu or its solver.
 
 Error handling: pythonfmu 0.7 turns a Python exception into fmi2Fatal, so nothing here raises.

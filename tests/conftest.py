@@ -100,7 +100,7 @@ def fmu_bearing() -> Bearing:
 
 @pytest.fixture(scope="session")
 def fmu_table(fmu_bearing):
-    from wlbfmu.table import build_table, table_nodes
+    from wlbfmu.fmu.table import build_table, table_nodes
 
     loads, speeds = table_nodes(FMU_LOADS, FMU_SPEEDS)
     return build_table(fmu_bearing, loads, speeds)
@@ -110,7 +110,7 @@ def fmu_table(fmu_bearing):
 def fmu_build(fmu_table, tmp_path_factory):
     pytest.importorskip("pythonfmu")
     from wlbfmu.fmu.builder import build_fmu
-    from wlbfmu.table import save_table
+    from wlbfmu.fmu.table import save_table
 
     out = tmp_path_factory.mktemp("fmu")
     save_table(fmu_table, out / "table.npz")

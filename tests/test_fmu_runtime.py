@@ -104,7 +104,7 @@ def test_batched_propagator_equals_stepping_piece_by_piece():
 
 def test_table_repairs_a_node_by_continuation_in_speed(monkeypatch):
     """A node that failed on its load line is re-solved from its neighbour at the next speed."""
-    import wlbfmu.table as table_mod
+    import wlbfmu.fmu.table as table_mod
     from solver import Bearing, Grid
     from solver.sweep import run_lines as real_run_lines
 

@@ -108,8 +108,8 @@ def run_demo(out: str | Path = "wlbfmu-demo", workers: int = 2, quick: bool = Fa
     from .canbridge.replay import write_csv, write_plot, write_summary
     from .config import config_to_dict, load_config
     from .fmu.builder import build_fmu
+    from .fmu.table import build_table, table_nodes
     from .sweep import executor
-    from .table import build_table, table_nodes
 
     t0 = time.perf_counter()
     out = Path(out)

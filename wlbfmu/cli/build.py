@@ -51,8 +51,8 @@ def run(args: argparse.Namespace) -> int:
     """Build the table and the FMU."""
     from wlbfmu.config import config_to_dict
     from wlbfmu.fmu.builder import build_fmu
+    from wlbfmu.fmu.table import build_table, table_nodes
     from wlbfmu.sweep import executor
-    from wlbfmu.table import build_table, table_nodes
 
     loads, speeds = table_nodes(_triple(args.loads, "--loads"), _triple(args.speeds, "--speeds"))
     bearing = bearing_from(args)

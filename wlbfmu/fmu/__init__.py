@@ -1,5 +1,8 @@
 """The bearing as an FMI 2.0 co-simulation FMU: operating table, NumPy run time, builder.
 
-``runtime`` is copied into each FMU and must import only NumPy; ``builder`` (this side) makes the
-table with the solver and packs the FMU with pythonfmu.
+Copied into each FMU, importing only NumPy: ``runtime`` (the stepping bearing), ``numerics``
+(PCHIP, expm, FOH discretisation, the excitation), ``operating`` (the table at run time),
+``model`` (Eq. 31 and an analysed point) and ``interface`` (the variable table). This side only:
+``table`` builds the operating table with the solver, ``builder`` packs the FMU with pythonfmu;
+``variables`` and ``runner`` read and step built FMUs.
 """

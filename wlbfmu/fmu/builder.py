@@ -1,7 +1,8 @@
 """Build the bearing FMU: operating table (solver), NumPy run time and pythonfmu slave.
 
 ``build_fmu`` stages ``<module>.py`` (the slave of ``fmus/wlbfmu_bearing.py``, renamed for a
-custom model name), ``<module>_runtime.py`` (:mod:`wlbfmu.fmu.runtime`) and ``wlbfmu_table.npz``,
+custom model name), the NumPy-only run time as ``<module>_<part>.py`` for each part in
+:data:`RUNTIME_MODULES` (:mod:`wlbfmu.fmu.runtime` and its siblings) and ``wlbfmu_table.npz``,
 runs ``python -m pythonfmu build`` in a subprocess (pythonfmu imports the script and edits
 ``sys.path``; a child process keeps that out of ours), then adds the units pythonfmu 0.7 cannot
 write (``UnitDefinitions``, ``unit``/``displayUnit`` per variable) to ``modelDescription.xml``
@@ -26,14 +27,17 @@ from xml.etree import ElementTree as ET
 from solver.errors import InputError
 
 from ..errors import FmuBuildError  # defined in the one exception tree; importable from here too
-from ..table import OperatingTable, save_table
 from .interface import VARIABLES
+from .table import OperatingTable, save_table
 
 __all__ = ["BuildResult", "FmuBuildError", "build_fmu", "slave_template"]
 
 DEFAULT_NAME = "WlbfmuBearing"
 TEMPLATE_MODULE = "wlbfmu_bearing"
 TEMPLATE_CLASS = "WlbfmuBearing"
+#: The modules copied into the FMU as ``<module>_<part>.py`` (the run time and the variable table):
+#: NumPy only, each importing its siblings under the same prefix.
+RUNTIME_MODULES = ("runtime", "numerics", "operating", "model", "interface")
 _NAME = re.compile(r"^[A-Z][A-Za-z0-9]{0,62}$")
 #: The FMU's entry script. pythonfmu 0.7 compiles and executes this file at every instantiation
 #: (and keeps part of what that allocates), so it only subclasses the slave of ``<module>_impl``,
@@ -127,7 +131,7 @@ def build_fmu(table: OperatingTable, out: str | Path = "fmus/build", name: str =
     Parameters
     ----------
     table : OperatingTable
-        From :func:`wlbfmu.table.build_table`.
+        From :func:`wlbfmu.fmu.table.build_table`.
     out : path
         Destination folder (created).
     name : str
@@ -145,16 +149,14 @@ def build_fmu(table: OperatingTable, out: str | Path = "fmus/build", name: str =
         script = stage / f"{module}.py"
         script.write_text(ENTRY.format(name=name, template=TEMPLATE_CLASS))
         (stage / f"{module}_impl.py").write_text(slave_template())
-        runtime = stage / f"{module}_runtime.py"
-        shutil.copy2(Path(__file__).with_name("runtime.py"), runtime)
-        interface = stage / f"{module}_interface.py"
-        shutil.copy2(Path(__file__).with_name("interface.py"), interface)
-        numerics = stage / f"{module}_numerics.py"
-        shutil.copy2(Path(__file__).with_name("numerics.py"), numerics)
+        copies = []
+        for part in RUNTIME_MODULES:
+            copies.append(stage / f"{module}_{part}.py")
+            shutil.copy2(Path(__file__).with_name(f"{part}.py"), copies[-1])
         npz = save_table(table, stage / "wlbfmu_table.npz")
         cmd = [sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(stage / "fmu"),
-               "--handle-state", "--serialize-state", str(stage / f"{module}_impl.py"), str(runtime),
-               str(numerics), str(interface), str(npz)]
+               "--handle-state", "--serialize-state", str(stage / f"{module}_impl.py"),
+               *map(str, copies), str(npz)]
         proc = subprocess.run(cmd, capture_output=True, text=True, cwd=stage, check=False)
         built = stage / "fmu" / f"{name}.fmu"
         if proc.returncode != 0 or not built.is_file():

@@ -2,8 +2,9 @@
 
 This file is copied into every FMU's resources (under a module name unique to the FMU) and
 imported by the pythonfmu slave script in the importing process. It must therefore import
-nothing but the standard library, NumPy and its sibling :mod:`wlbfmu.fmu.numerics` (copied the
-same way).
+nothing but the standard library, NumPy and its siblings, copied the same way:
+:mod:`wlbfmu.fmu.numerics` (PCHIP, expm, FOH discretisation, the excitation),
+:mod:`wlbfmu.fmu.operating` (the table) and :mod:`wlbfmu.fmu.model` (Eq. 31, an analysed point).
 
 What it does per communication step (the 3-DOF model of Eq. 31, driven by the asperity excitation):
 
@@ -22,34 +23,41 @@ matrix-vector products.
 from __future__ import annotations
 
 import importlib
-import json
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-# The numerics live in a sibling module, named like this one (``wlbfmu.fmu.numerics`` here,
-# ``<module>_numerics`` inside an FMU), so that FMUs of different names never share it.
-_numerics = importlib.import_module(__name__.rpartition("runtime")[0] + "numerics")
+# The siblings are named like this module (``wlbfmu.fmu.numerics`` here, ``<module>_numerics``
+# inside an FMU), so that FMUs of different names never share them.
+_PREFIX = __name__.rpartition("runtime")[0]
+_numerics = importlib.import_module(_PREFIX + "numerics")
+_operating = importlib.import_module(_PREFIX + "operating")
+_model = importlib.import_module(_PREFIX + "model")
 Excitation = _numerics.Excitation
 discretise = _numerics.discretise
 expm = _numerics.expm
 pchip_evaluate = _numerics.pchip_evaluate
 pchip_slopes = _numerics.pchip_slopes
 _power = _numerics.power
+FIELDS = _operating.FIELDS
+LOG_FIELDS = _operating.LOG_FIELDS
+OperatingState = _operating.OperatingState
+OperatingTable = _operating.OperatingTable
+ALGEBRAIC = _model.ALGEBRAIC
+COUPLINGS = _model.COUPLINGS
+Point = _model.Point
+analyse = _model.analyse
+contact_block = _model.contact_block
+eigen = _model.eigen
+forcing = _model.forcing
+system_matrices = _model.system_matrices
 
 __all__ = [
-    "ALGEBRAIC", "FIELDS", "BearingRuntime", "Excitation", "OperatingTable", "Point", "discretise", "eigen",
-    "expm", "pchip_evaluate", "pchip_slopes", "system_matrices",
+    "ALGEBRAIC", "COUPLINGS", "FIELDS", "BearingRuntime", "Excitation", "OperatingTable", "Point", "analyse",
+    "contact_block", "discretise", "eigen", "expm", "forcing", "pchip_evaluate", "pchip_slopes",
+    "system_matrices",
 ]
 
-#: Table fields, in the order of the table's last axis.
-FIELDS = (
-    "eccentricity", "attitude", "h_min", "contact_load", "contact_fraction", "k_c",
-    "k_xx", "k_xk", "k_kx", "k_kk", "b_xx", "b_xk", "b_kx", "b_kk", "viscous_friction",
-)
-#: Fields interpolated as log1p(x / scale): they span decades towards lift-off and are ≥ 0.
-LOG_FIELDS = {"contact_load": 1e-3, "contact_fraction": 1e-9, "k_c": 1.0}
 RPM = math.pi / 30.0
 #: Tolerance [sample intervals] for a time to count as on the excitation's sample grid.
 GRID_SNAP = 1e-6
@@ -70,197 +78,6 @@ CHUNK_GROWTH = 20.0
 #: Chunks of an unstable step actually integrated; beyond this the saturated (non-physical)
 #: motion's phase is not tracked: the step integrates one chunk, then its last MAX_CHUNKS chunks.
 MAX_CHUNKS = 64
-
-
-# --- the operating table -------------------------------------------------------------------
-
-
-@dataclass
-class OperatingState:
-    """Interpolated steady state at (W, n), SI."""
-
-    values: dict
-    load: float
-    speed: float
-    clamped: bool
-
-
-class OperatingTable:
-    """The (W, n) table of the steady solver, interpolated by PCHIP in (W, ln ω).
-
-    Parameters
-    ----------
-    loads : ndarray (nL,)
-        W nodes [N], rising.
-    speeds : ndarray (nS,)
-        ω nodes [rad/s], rising, > 0.
-    data : ndarray (nL, nS, len(FIELDS))
-    meta : dict
-        Build metadata (configuration, units, defaults of the dynamics).
-    """
-
-    def __init__(self, loads, speeds, data, meta) -> None:
-        self.loads = np.asarray(loads, float)
-        self.speeds = np.asarray(speeds, float)
-        self.meta = dict(meta)
-        raw = np.array(data, float)
-        if raw.shape != (self.loads.size, self.speeds.size, len(FIELDS)):
-            raise ValueError(f"table data has shape {raw.shape}, expected "
-                             f"({self.loads.size}, {self.speeds.size}, {len(FIELDS)})")
-        if not np.isfinite(raw).all():
-            raise ValueError("table data has non-finite entries")
-        self._u = np.log(self.speeds)
-        self._t = raw.copy()
-        for name, scale in LOG_FIELDS.items():
-            j = FIELDS.index(name)
-            self._t[..., j] = np.log1p(np.maximum(raw[..., j], 0.0) / scale)
-        self._dload = pchip_slopes(self.loads, self._t)  # (nL, nS, F)
-
-    @classmethod
-    def from_npz(cls, path) -> OperatingTable:
-        """Read a table written by ``wlbfmu.table.save_table`` (no pickle)."""
-        with np.load(path, allow_pickle=False) as z:
-            meta = json.loads(str(z["meta"]))
-            fields = tuple(meta.get("fields", FIELDS))
-            if fields != FIELDS:
-                raise ValueError(f"table fields {fields} do not match the runtime's {FIELDS}")
-            return cls(z["loads"], z["speeds"], z["data"], meta)
-
-    @property
-    def coupling(self) -> str:
-        """The bush row of K of the build configuration (tables older than the option: eq31)."""
-        return str(self.meta.get("dynamics", {}).get("bush_coupling", "eq31"))
-
-    @property
-    def load_range(self) -> tuple[float, float]:
-        return float(self.loads[0]), float(self.loads[-1])
-
-    @property
-    def speed_range(self) -> tuple[float, float]:
-        return float(self.speeds[0]), float(self.speeds[-1])
-
-    def evaluate(self, load: float, speed: float) -> OperatingState:
-        """Interpolated state at (W [N], ω [rad/s]); outside the table, at the nearest edge."""
-        w = min(max(load, self.loads[0]), self.loads[-1])
-        s = min(max(speed, self.speeds[0]), self.speeds[-1])
-        clamped = (w != load) or (s != speed)
-        along = pchip_evaluate(self.loads, self._t, self._dload, w)  # (nS, F)
-        t = pchip_evaluate(self._u, along, pchip_slopes(self._u, along), math.log(s))
-        values = {}
-        for j, name in enumerate(FIELDS):
-            v = float(t[j])
-            if name in LOG_FIELDS:
-                v = LOG_FIELDS[name] * math.expm1(v)
-            values[name] = v
-        return OperatingState(values, w, s, clamped)
-
-
-# --- the 3-DOF model ---------------------------------------------------------------------------
-
-
-#: The bush rows of K the run time knows (the library's ``Dynamics.bush_coupling``).
-COUPLINGS = ("eq31", "eq30", "passive")
-
-
-def contact_block(coupling, c, s, mu):
-    """The contact's part of K per unit k_c on (ξ, κ, ζ): twin of solver.stability.contact_block.
-
-    eq31 and eq30 as the paper prints them; passive: k_c u uᵀ with u = (cos φ, sin φ, cos φ)
-    plus the friction μ_c cos φ on κ (docs/model.md §7). The FMU carries no solver, hence the twin.
-    """
-    fr = mu * c
-    if coupling == "passive":
-        return np.array([[c * c, c * s, c * c], [c * s + fr, s * s, c * s + fr], [c * c, c * s, c * c]])
-    if coupling not in COUPLINGS:
-        raise ValueError(f"bush coupling {coupling!r} is not one of {COUPLINGS}")
-    bush = c if coupling == "eq31" else mu * c
-    return np.array([[c, 0.0, c], [s + fr, 0.0, s + fr], [-bush, 0.0, -bush]])
-
-
-def system_matrices(k, b, kc, phi, mj, mb, ks, delta, mu, coupling="eq31"):
-    """M, C, K of Eq. 31 (or the build's bush coupling); c_s = 2 δ sqrt(k_s m_b)."""
-    c, s = math.cos(phi), math.sin(phi)
-    cs = 2.0 * delta * math.sqrt(ks * mb)
-    M = np.diag([mj, mj, mb])
-    C = np.array([[b[0][0], b[0][1], 0.0], [b[1][0], b[1][1], 0.0], [0.0, 0.0, cs]])
-    K = np.array([[k[0][0], k[0][1], 0.0], [k[1][0], k[1][1], 0.0], [0.0, 0.0, ks]])
-    K += kc * contact_block(coupling, c, s, mu)
-    return M, C, K
-
-
-def forcing(kc, phi, mu, coupling="eq31"):
-    """Force per metre of q on (ξ, κ, ζ): −k_c times the ξ column of the contact block.
-
-    With Eq. 31: k_c (−cosφ, −(sinφ + μ_c cosφ), cosφ) (Eq. 31's right-hand side).
-    """
-    return -kc * contact_block(coupling, math.cos(phi), math.sin(phi), mu)[:, 0]
-
-
-def eigen(M, C, K):
-    """(eigenvalues sorted by −Re then −Im, λ_max [1/s], frequency of the least-stable mode [Hz])."""
-    n = M.shape[0]
-    Minv = np.diag(1.0 / np.diag(M))
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
-    tau = np.linalg.eigvals(A)
-    tau = tau[np.lexsort((-tau.imag, -tau.real))]
-    return tau, float(tau.real[0]), abs(float(tau.imag[0])) / (2 * math.pi)
-
-
-# --- the stepping model ------------------------------------------------------------------------
-
-
-#: Real outputs that depend only on the operating point, in the order of ``Point.algebraic``.
-ALGEBRAIC = ("lambda_max", "frequency", "eccentricity", "attitude", "h_min", "contact_load", "k_c",
-             "friction_force", "friction_torque")
-
-
-@dataclass(frozen=True, eq=False)
-class Point:
-    """One analysed operating point (SI): the model of Eq. 31 and what the FMU outputs from it.
-
-    Attributes
-    ----------
-    state : OperatingState
-        Interpolated steady state.
-    M, C, K : ndarray (3, 3)
-        Mass, damping, stiffness of (ξ, κ, ζ).
-    f : ndarray (3,)
-        Force per metre of q.
-    A, b : ndarray (6, 6), (6,)
-        State space ż = A z + b q.
-    Minv : ndarray (3,)
-    eigenvalues : ndarray (6,) complex
-    lambda_max : float
-        [1/s].
-    frequency : float
-        Least-stable mode [Hz].
-    acc, acc_q : ndarray (3, 6), (3,)
-        Accelerations a = acc z + acc_q q.
-    algebraic : tuple of float
-        The outputs named in :data:`ALGEBRAIC` (friction force [N] = viscous friction + μ_c ×
-        contact load; torque [N·m] = force × radius).
-    regime : int
-        0 hydrodynamic, 1 mixed, 2 boundary (contact fraction against the build's thresholds).
-    finite : bool
-        Every algebraic output is finite.
-    """
-
-    state: OperatingState
-    M: np.ndarray
-    C: np.ndarray
-    K: np.ndarray
-    f: np.ndarray
-    A: np.ndarray
-    b: np.ndarray
-    Minv: np.ndarray
-    eigenvalues: np.ndarray
-    lambda_max: float
-    frequency: float
-    acc: np.ndarray
-    acc_q: np.ndarray
-    algebraic: tuple
-    regime: int
-    finite: bool
 
 
 class BearingRuntime:
@@ -304,7 +121,7 @@ class BearingRuntime:
         if point is None:
             if len(_POINTS) >= MAX_SHARED_POINTS:
                 _POINTS.clear()
-            point = _POINTS[shared] = self._point(load, speed, mj, mb, ks, delta, mu)
+            point = _POINTS[shared] = analyse(self.table, load, speed, mj, mb, ks, delta, mu)
         self._op = point
         if not hold:
             op, self._op = self._op, previous
@@ -313,34 +130,6 @@ class BearingRuntime:
         self._step_cache = {}
         self._cache_floats = 0
         return self._op
-
-    def _point(self, load, speed, mj, mb, ks, delta, mu) -> Point:
-        st = self.table.evaluate(load, speed)
-        v = st.values
-        k = ((v["k_xx"], v["k_xk"]), (v["k_kx"], v["k_kk"]))
-        b = ((v["b_xx"], v["b_xk"]), (v["b_kx"], v["b_kk"]))
-        kc, phi = max(v["k_c"], 0.0), v["attitude"]
-        coupling = self.table.coupling
-        M, C, K = system_matrices(k, b, kc, phi, mj, mb, ks, delta, mu, coupling)
-        tau, lam, freq = eigen(M, C, K)
-        Minv = 1.0 / np.diag(M)
-        A = np.zeros((6, 6))
-        A[:3, 3:] = np.eye(3)
-        A[3:, :3] = -Minv[:, None] * K
-        A[3:, 3:] = -Minv[:, None] * C
-        f = forcing(kc, phi, mu, coupling)
-        bvec = np.concatenate([np.zeros(3), Minv * f])
-        # friction: film shear plus boundary friction μ_c on the asperity contact load
-        meta = self.table.meta
-        contact = max(v["contact_load"], 0.0)
-        friction = v["viscous_friction"] + mu * contact
-        frac, reg = v["contact_fraction"], meta["regime"]
-        regime = 0 if frac < reg["hydrodynamic"] else (2 if frac > reg["boundary"] else 1)
-        algebraic = (lam, freq, v["eccentricity"], v["attitude"], v["h_min"], contact, kc, friction,
-                     friction * meta["geometry"]["radius"])
-        # accelerations: a = M⁻¹ (f q − K x − C v) = A[3:] z + b[3:] q
-        return Point(st, M, C, K, f, A, bvec, Minv, tau, lam, freq, A[3:].copy(), bvec[3:].copy(),
-                     algebraic, regime, all(math.isfinite(x) for x in algebraic))
 
     @property
     def held_point(self) -> Point:

@@ -3,7 +3,7 @@
 ``build_table`` solves the steady point (film, contact, equilibrium, coefficients) at every node
 of a load × speed grid — lines along load at each speed, warm-started, on any executor — and
 ``save_table`` writes it as ``.npz`` (plain arrays plus a JSON metadata string; no pickle). The
-field order is :data:`wlbfmu.fmu.runtime.FIELDS`.
+field order is :data:`wlbfmu.fmu.operating.FIELDS`.
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ from solver.errors import InputError, check_finite
 from solver.params import Bearing
 from solver.sweep import Case, Line, PointRecord, run_lines
 
-from .errors import TableError
-from .fmu.runtime import FIELDS
+from ..errors import TableError
+from .operating import FIELDS
 
 __all__ = ["OperatingTable", "build_table", "load_table", "save_table", "table_nodes"]
 
