@@ -4,13 +4,15 @@ Every assumption that docs/model.md marks **[A]** is a named field here, with it
 reason in the field's comment. Nothing in the numerics uses a buried constant instead.
 
 The defaults are the paper's simulation bearing (the paper's Table 1); the product layer
-(``wlbfmu.config``) builds these objects from presets, TOML files and ``--set`` overrides.
+(``wlbfmu.config``) builds these objects from presets, TOML files and ``KEY=VALUE`` overrides.
+Each field carries its unit in its metadata (:data:`UNIT`).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 from .constants import FRICTION_RANGE, LOAD_RANGE_N, RAD_S_PER_RPM, SPEED_CHECK_RPM, SPEED_RANGE_RAD_S
 from .errors import InputError, check_finite
@@ -22,23 +24,20 @@ DEFORMATION_MODELS = ("rigid", "winkler", "ifm")
 BUSH_COUPLINGS = ("eq31", "eq30", "passive")
 
 __all__ = [
-    "BUSH_COUPLINGS",
-    "DEFORMATION_MODELS",
-    "Bearing",
-    "Bush",
-    "ContactModel",
-    "Dynamics",
-    "FilmModel",
-    "Geometry",
-    "Grid",
-    "Grooves",
-    "Journal",
-    "Lubricant",
-    "OperatingPoint",
-    "Regime",
-    "Surface",
-    "Tolerances",
+    "BUSH_COUPLINGS", "DEFORMATION_MODELS", "UNIT", "Bearing", "Bush", "ContactModel", "Dynamics",
+    "FilmModel", "Geometry", "Grid", "Grooves", "Journal", "Lubricant", "OperatingPoint", "Regime",
+    "Surface", "Tolerances",
 ]
+
+#: Where a field keeps its unit: ``dataclasses.fields(cls)[i].metadata[UNIT]``. SI symbols
+#: (``"m"``, ``"Pa"``, ``"rad"`` ...), ``"-"`` dimensionless, ``""`` for text and switches. The
+#: configuration (``wlbfmu config``) lists it, showing radian fields in degrees.
+UNIT = "unit"
+
+
+def _field(default: object, unit: str) -> Any:
+    """A field with its default and its unit (in the field's metadata under :data:`UNIT`)."""
+    return field(default=default, metadata={UNIT: unit})
 
 
 def _check_int(name: str, value: object, lo: int, hi: int) -> None:
@@ -60,9 +59,9 @@ class Geometry:
         Radial clearance C [m].
     """
 
-    radius: float = 45e-3
-    length: float = 90e-3
-    clearance: float = 0.1e-3
+    radius: float = _field(45e-3, "m")
+    length: float = _field(90e-3, "m")
+    clearance: float = _field(0.1e-3, "m")
 
     def __post_init__(self) -> None:
         check_finite("geometry.radius", self.radius, 0.0, 10.0, lo_open=True, unit="m")
@@ -88,10 +87,10 @@ class Grooves:
         rotation [rad]. ``None`` puts a land centre on the load line: offset = π / count.
     """
 
-    count: int = 8
-    depth: float = 2.0e-3
-    width: float = math.radians(10.5)
-    offset: float | None = None
+    count: int = _field(8, "-")
+    depth: float = _field(2.0e-3, "m")
+    width: float = _field(math.radians(10.5), "rad")
+    offset: float | None = _field(None, "rad")
 
     def __post_init__(self) -> None:
         _check_int("grooves.count", self.count, 0, 64)
@@ -130,10 +129,10 @@ class Surface:
         middle of the 0.03–0.05 range of docs/model.md §6 (Greenwood–Williamson 1966).
     """
 
-    roughness: float = 1.0e-6
-    summit_std_ratio: float = 1.0
-    asperity_radius: float = 20e-6
-    asperity_density: float = 2.0e9
+    roughness: float = _field(1.0e-6, "m")
+    summit_std_ratio: float = _field(1.0, "-")
+    asperity_radius: float = _field(20e-6, "m")
+    asperity_density: float = _field(2.0e9, "1/m²")
 
     def __post_init__(self) -> None:
         check_finite("surface.roughness", self.roughness, 0.0, 1e-3, unit="m")
@@ -168,11 +167,11 @@ class Bush:
         ``"rigid"``.
     """
 
-    modulus: float = 2.32e9
-    poisson: float = 0.27
-    thickness: float = 3e-3
-    hardness: float = 0.12e9
-    deformation: str = "winkler"
+    modulus: float = _field(2.32e9, "Pa")
+    poisson: float = _field(0.27, "-")
+    thickness: float = _field(3e-3, "m")
+    hardness: float = _field(0.12e9, "Pa")
+    deformation: str = _field("winkler", "")
 
     def __post_init__(self) -> None:
         check_finite("bush.modulus", self.modulus, 0.0, 1e13, lo_open=True, unit="Pa")
@@ -201,8 +200,8 @@ class Bush:
 class Journal:
     """**[A]** Journal (shaft) material, not given in the paper: steel."""
 
-    modulus: float = 210e9
-    poisson: float = 0.3
+    modulus: float = _field(210e9, "Pa")
+    poisson: float = _field(0.3, "-")
 
     def __post_init__(self) -> None:
         check_finite("journal.modulus", self.modulus, 0.0, 1e13, lo_open=True, unit="Pa")
@@ -221,8 +220,8 @@ class Lubricant:
         Density ρ [kg/m³] (cancels in the Reynolds equation; kept for reporting).
     """
 
-    viscosity: float = 1.0e-3
-    density: float = 1000.0
+    viscosity: float = _field(1.0e-3, "Pa·s")
+    density: float = _field(1000.0, "kg/m³")
 
     def __post_init__(self) -> None:
         check_finite("lubricant.viscosity", self.viscosity, 0.0, 10.0, lo_open=True, unit="Pa*s")
@@ -247,10 +246,10 @@ class Grid:
         straight grooves of this model; about 3× faster). False solves the full width.
     """
 
-    n_theta: int = 160
-    n_axial: int = 41
-    theta_start: float = 0.0
-    symmetry: bool = True
+    n_theta: int = _field(160, "-")
+    n_axial: int = _field(41, "-")
+    theta_start: float = _field(0.0, "rad")
+    symmetry: bool = _field(True, "")
 
     def __post_init__(self) -> None:
         _check_int("grid.n_theta", self.n_theta, 16, 4096)
@@ -273,8 +272,8 @@ class FilmModel:
         load is extreme).
     """
 
-    gap_floor: float = 0.5
-    smooth_gap_floor: float = 1e-3
+    gap_floor: float = _field(0.5, "-")
+    smooth_gap_floor: float = _field(1e-3, "-")
 
     def __post_init__(self) -> None:
         check_finite("film.gap_floor", self.gap_floor, 0.0, 10.0, lo_open=True, unit="sigma")
@@ -293,8 +292,8 @@ class ContactModel:
         **[A]** ω/ω_c where full plasticity starts. KE 2003: 110 (the paper's Eq. 16 prints 10).
     """
 
-    ep1_bound: float = 6.0
-    plastic_bound: float = 110.0
+    ep1_bound: float = _field(6.0, "-")
+    plastic_bound: float = _field(110.0, "-")
 
     def __post_init__(self) -> None:
         check_finite("contact.ep1_bound", self.ep1_bound, 1.0, 1e4, lo_open=True)
@@ -305,8 +304,8 @@ class ContactModel:
 class Regime:
     """**[A]** Lubrication-regime thresholds on the contact load fraction (docs/model.md §1)."""
 
-    hydrodynamic: float = 1e-3
-    boundary: float = 0.9
+    hydrodynamic: float = _field(1e-3, "-")
+    boundary: float = _field(0.9, "-")
 
     def __post_init__(self) -> None:
         check_finite("regime.hydrodynamic", self.hydrodynamic, 0.0, 1.0, lo_open=True)
@@ -325,10 +324,10 @@ class Regime:
 class Tolerances:
     """Convergence tolerances (docs/model.md §1: Reynolds 1e-6, forces 1e-4 relative)."""
 
-    reynolds: float = 1e-6
-    force: float = 1e-4
-    max_reynolds_iterations: int = 60
-    max_equilibrium_iterations: int = 60
+    reynolds: float = _field(1e-6, "-")
+    force: float = _field(1e-4, "-")
+    max_reynolds_iterations: int = _field(60, "-")
+    max_equilibrium_iterations: int = _field(60, "-")
 
     def __post_init__(self) -> None:
         check_finite("tolerances.reynolds", self.reynolds, 0.0, 1e-2, lo_open=True)
@@ -363,12 +362,12 @@ class Dynamics:
         the paper's Fig. 9 contradicts; ``"eq31"`` reproduces Eq. 39–40 most closely.
     """
 
-    journal_mass: float = 50.0
-    bush_mass: float = 100.0
-    support_stiffness: float = 5.18e9
-    damping_ratio: float = 0.01
-    friction: float = 0.2
-    bush_coupling: str = "passive"
+    journal_mass: float = _field(50.0, "kg")
+    bush_mass: float = _field(100.0, "kg")
+    support_stiffness: float = _field(5.18e9, "N/m")
+    damping_ratio: float = _field(0.01, "-")
+    friction: float = _field(0.2, "-")
+    bush_coupling: str = _field("passive", "")
 
     def __post_init__(self) -> None:
         check_finite("dynamics.journal_mass", self.journal_mass, 0.0, 1e7, lo_open=True, unit="kg")

@@ -121,6 +121,31 @@ def test_key_metadata() -> None:
     assert "friction.mu" in table["dynamics.friction"].doc
 
 
+def test_every_field_declares_its_unit_and_the_docstring_agrees() -> None:
+    """Units are field metadata; the numpydoc docstrings, written separately, say the same."""
+    import dataclasses
+    import inspect
+    import re
+
+    from solver.params import UNIT
+
+    for section in dataclasses.fields(Bearing):
+        cls = type(getattr(Bearing(), section.name))
+        doc = inspect.cleandoc(cls.__doc__ or "")
+        for f in dataclasses.fields(cls):
+            unit = f.metadata[UNIT]
+            numeric = isinstance(f.default, int | float) and not isinstance(f.default, bool)
+            assert bool(unit) == (numeric or f.default is None), (cls.__name__, f.name, unit)
+            # the first bracket of the field's numpydoc entry that is not the assumption mark [A]
+            entry = re.search(rf"^{f.name} : .*\n((?: .*\n?)*)", doc, re.MULTILINE)
+            brackets = [b for b in re.findall(r"\[([^\]]+)\]", entry.group(1) if entry else "") if b != "A"]
+            if brackets:
+                assert brackets[0] == unit, (cls.__name__, f.name)
+    table = {k.key: k for k in config_keys()}
+    assert table["journal.modulus"].unit == "Pa"  # E_j = 210 GPa (docs/model.md §6); no docstring entry
+    assert table["bush.deformation"].unit == table["grid.symmetry"].unit == ""
+
+
 def test_toml_file_overrides_preset(tmp_path: Path) -> None:
     path = tmp_path / "b.toml"
     path.write_text('preset = "rig"\n[geometry]\nclearance = 0.2e-3\n[grid]\nn_theta = 80\n')

@@ -35,7 +35,7 @@ from os import PathLike
 from pathlib import Path
 from typing import Any, NamedTuple, get_type_hints
 
-from solver.params import Bearing
+from solver.params import UNIT, Bearing
 
 from .errors import ConfigError, InputError
 
@@ -64,7 +64,8 @@ class ConfigKey(NamedTuple):
     default: Any
     """Value in ``Bearing()`` (the ``table1`` preset), in the key's unit."""
     unit: str
-    """Unit of the value (``"m"``, ``"deg"``, ``"-"``; empty when the field documents none)."""
+    """Unit of the value (``"m"``, ``"deg"``, ``"-"`` dimensionless; empty for text and switches),
+    from the field's metadata (:data:`solver.params.UNIT`)."""
     doc: str
     """Description from the solver's dataclass docstring (``[A]`` marks an assumption)."""
 
@@ -109,13 +110,6 @@ def _field_docs(cls: type) -> dict[str, str]:
     return {name: " ".join(words).replace("**[A]**", "[A]") for name, words in docs.items()}
 
 
-def _unit(doc: str) -> str:
-    for bracket in re.findall(r"\[([^\]]+)\]", doc):
-        if bracket != "A":
-            return bracket
-    return ""
-
-
 @cache
 def _keys() -> dict[str, _Key]:
     """Every canonical key, in section and field order, generated from the dataclasses."""
@@ -129,7 +123,7 @@ def _keys() -> dict[str, _Key]:
             optional = isinstance(hint, types.UnionType) and type(None) in hint.__args__
             base = next(a for a in hint.__args__ if a is not type(None)) if optional else hint
             degrees = (section.name, f.name) in _DEGREE_FIELDS
-            doc, unit = docs.get(f.name, ""), _unit(docs.get(f.name, ""))
+            doc, unit = docs.get(f.name, ""), f.metadata[UNIT]
             name = f"{section.name}.{f.name}"
             if degrees:
                 name, unit, doc = name + "_deg", "deg", doc.replace("[rad]", "[deg]")
