@@ -87,6 +87,29 @@ def _stencil_apply(problem, jh: np.ndarray, x: np.ndarray) -> np.ndarray:
     return out
 
 
+def _stencil_pattern(problem):
+    """Column of each (node, stencil slot) entry, and the CSR pattern with the map that sums the
+    entries into it (the same for every solve on a grid: built once per problem)."""
+    cached = getattr(problem, "_ifm_stencil_pattern", None)
+    if cached is not None:
+        return cached
+    grid = problem.grid
+    nt, rows, nu = grid.n_theta, grid.rows, grid.unknown_rows
+    i, jj = np.meshgrid(np.arange(nt), np.arange(nu), indexing="ij")
+    j = jj + 1
+    cols = np.stack([i * rows + j, ((i + 1) % nt) * rows + j, ((i - 1) % nt) * rows + j,
+                     i * rows + np.minimum(j + 1, rows - 1), i * rows + j - 1], axis=-1)
+    r = np.broadcast_to((i * nu + jj)[..., None], cols.shape)
+    # Duplicate (row, column) pairs (the mirror row's N and S, on 1-row grids E and W) are
+    # summed by the COO → CSR conversion; the index map below does the same sum with bincount.
+    lin = r.ravel() * (nt * rows) + cols.ravel()
+    uniq, slot = np.unique(lin, return_inverse=True)
+    indptr = np.searchsorted(uniq // (nt * rows), np.arange(nt * nu + 1))
+    pattern = (cols, slot, uniq % (nt * rows), indptr, uniq.size)
+    problem._ifm_stencil_pattern = pattern
+    return pattern
+
+
 def _stencil_matrix(problem, jh: np.ndarray, factor: np.ndarray, keep: np.ndarray) -> sp.csr_matrix:
     """B = diag(keep) (∂R/∂h) diag(f) as a sparse (n_theta·nu) × (n_theta·rows) matrix.
 
@@ -95,16 +118,13 @@ def _stencil_matrix(problem, jh: np.ndarray, factor: np.ndarray, keep: np.ndarra
     """
     g = problem.grid
     nt, rows, nu = g.n_theta, g.rows, g.unknown_rows
-    i, jj = np.meshgrid(np.arange(nt), np.arange(nu), indexing="ij")
-    j = jj + 1
-    cols = np.stack([i * rows + j, ((i + 1) % nt) * rows + j, ((i - 1) % nt) * rows + j,
-                     i * rows + np.minimum(j + 1, rows - 1), i * rows + j - 1], axis=-1)
+    cols, slot, indices, indptr, nnz = _stencil_pattern(problem)
     vals = np.where(keep[..., None], jh, 0.0)
     if g.mirror:  # the mid-plane row has no north slot (folded into S)
         vals[:, nu - 1, 3] = 0.0
     vals = vals * factor.ravel()[cols]
-    r = np.broadcast_to((i * nu + jj)[..., None], cols.shape)
-    return sp.csr_matrix((vals.ravel(), (r.ravel(), cols.ravel())), shape=(nt * nu, nt * rows))
+    data = np.bincount(slot, weights=vals.ravel(), minlength=nnz)
+    return sp.csr_matrix((data, indices, indptr), shape=(nt * nu, nt * rows))
 
 
 def two_block_solve(problem, lu, jh, factor, dpc, cav, r_phi, r_psi, rtol):

@@ -250,6 +250,7 @@ class FilmProblem:
         self.grid: FilmGrid = make_grid(bearing)
         self.table: ContactTable = build_contact_table(bearing)
         self.influence: InfluenceOperator | None = None
+        self._ifm_stencil_pattern = None  # CSR pattern of ∂R/∂h (solver.film_ifm), built on first use
         if bearing.bush.deformation == "ifm":
             b, geo = bearing.bush, bearing.geometry
             self.influence = influence_operator(b.modulus, b.poisson, b.thickness, geo.radius,
