@@ -108,7 +108,6 @@ def fmu_table(fmu_bearing):
 
 @pytest.fixture(scope="session")
 def fmu_build(fmu_table, tmp_path_factory):
-    pytest.importorskip("pythonfmu")
     from wlbfmu.fmu.builder import build_fmu
     from wlbfmu.fmu.table import save_table
 

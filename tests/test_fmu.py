@@ -15,18 +15,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
 
 from solver import OperatingPoint, solve_point
 from solver.stability import point_modes
 from solver.sweep import SpeedScanTask, scan_speed
-
-fmpy = pytest.importorskip("fmpy")
-from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
-from fmpy.fmi1 import FMICallException  # noqa: E402
-from fmpy.fmi2 import FMU2Slave  # noqa: E402
-from fmpy.validation import validate_fmu  # noqa: E402
-
-from wlbfmu.fmu.runner import capturing_callbacks  # noqa: E402
+from wlbfmu.fmu.runner import capturing_callbacks
 
 RPM = math.pi / 30
 #: Test 3, at table nodes: the FMU evaluates the node's own record; 1 % (the issue's figure).

@@ -11,13 +11,11 @@ import xml.etree.ElementTree as ET
 import zipfile
 
 import pytest
+from fmpy import extract
+from fmpy.fmi1 import FMICallException
 
-fmpy = pytest.importorskip("fmpy")
-from fmpy import extract  # noqa: E402
-from fmpy.fmi1 import FMICallException  # noqa: E402
-
-from .test_fmu import Slave  # noqa: E402
-from .test_fmu_rules import fmu  # noqa: E402, F401 - the module fixture (session build or WLBFMU_TEST_FMU)
+from .test_fmu import Slave
+from .test_fmu_rules import fmu  # noqa: F401 - the module fixture (session build or WLBFMU_TEST_FMU)
 
 #: Relative step past a bound that must be refused (well above round-off of the bound itself).
 PAST = 1e-9

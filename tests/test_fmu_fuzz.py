@@ -20,14 +20,11 @@ import resource
 import traceback
 
 import pytest
+from fmpy import extract, read_model_description
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
-hypothesis = pytest.importorskip("hypothesis")
-fmpy = pytest.importorskip("fmpy")
-from fmpy import extract, read_model_description  # noqa: E402
-from hypothesis import HealthCheck, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-
-from .test_fmu_rules import fmu  # noqa: E402, F401 - the module fixture (session build or WLBFMU_TEST_FMU)
+from .test_fmu_rules import fmu  # noqa: F401 - the module fixture (session build or WLBFMU_TEST_FMU)
 
 #: Sequences per run (the issue's floor for CI) and calls per sequence (short: one fork each).
 SEQUENCES = 200

@@ -13,9 +13,6 @@ import sys
 
 import pytest
 
-pytest.importorskip("fmpy")
-pytest.importorskip("pythonfmu")
-
 CYCLES = 1000
 #: Allowed excess over the identity FMU [bytes per cycle]: a cycle of either keeps pythonfmu's
 #: per-instantiation class object (≈ 2.5 kB measured for both); the bearing's own state must not

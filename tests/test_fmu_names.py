@@ -4,12 +4,9 @@ from __future__ import annotations
 
 import math
 
-import pytest
+from fmpy import extract
 
-fmpy = pytest.importorskip("fmpy")
-from fmpy import extract  # noqa: E402
-
-from .test_fmu import Slave  # noqa: E402
+from .test_fmu import Slave
 
 
 def test_a_renamed_fmu_runs_beside_the_default_one(fmu_table, bearing_fmu, tmp_path):

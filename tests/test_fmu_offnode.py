@@ -11,17 +11,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
+from fmpy import extract
 
 from solver import OperatingPoint, solve_point
 from solver.stability import point_modes
 
 from .conftest import FMU_LOADS, FMU_SPEEDS
-
-fmpy = pytest.importorskip("fmpy")
-from fmpy import extract  # noqa: E402
-
-from .test_fmu import Slave  # noqa: E402
+from .test_fmu import Slave
 
 POINTS = 50
 SEED = 20261215

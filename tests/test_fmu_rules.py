@@ -13,12 +13,10 @@ import os
 
 import numpy as np
 import pytest
+from fmpy import extract, simulate_fmu
+from fmpy.fmi1 import FMICallException
 
-fmpy = pytest.importorskip("fmpy")
-from fmpy import extract, simulate_fmu  # noqa: E402
-from fmpy.fmi1 import FMICallException  # noqa: E402
-
-from .test_fmu import Slave  # noqa: E402
+from .test_fmu import Slave
 
 #: The divergent corner of the test table (8 kN, 10 r/min: below the table, evaluated at its
 #: edge, λ_max ≈ +8e3 1/s; the test asserts λ_max > 0) and Table 3's stable point.
