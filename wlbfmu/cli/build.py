@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import math
 import time
 from typing import Any
 
-from ._common import bearing_from, executor_options, print_json, progress_bar
+from solver.constants import RAD_S_PER_RPM
 
-RPM = math.pi / 30.0
+from ._common import bearing_from, executor_options, print_json, progress_bar
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -64,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
          "nodes": int(loads.size * speeds.size), "table_seconds": result.table_seconds,
          "pack_seconds": result.pack_seconds, "seconds": time.perf_counter() - t0,
          "load_range_n": [float(loads[0]), float(loads[-1])],
-         "speed_range_rpm": [float(speeds[0] / RPM), float(speeds[-1] / RPM)]}
+         "speed_range_rpm": [float(speeds[0] / RAD_S_PER_RPM), float(speeds[-1] / RAD_S_PER_RPM)]}
     if args.json:
         print_json(d)
     else:
