@@ -12,9 +12,14 @@
    second floor: an identity FMU with the bearing's outputs, all recorded
    (``floor_ratio_all_same_outputs``), which gives fmpy's recorder the same work.
 
-Targets (the issue's): ``floor_ratio`` ≤ 2, ``floor_ratio_all`` ≤ 3. Run from the repository root::
+Targets (the issue's): ``floor_ratio`` ≤ 2, ``floor_ratio_all`` ≤ 3. ``--baseline OTHER.fmu`` also
+times another build of the bearing (an earlier version, under another model name) interleaved in
+the same run (8 rounds, the two in alternating order), giving ``baseline_floor_ratio`` and
+``baseline_floor_ratio_all`` against the same floor and ``over_baseline``, the median over the
+rounds of this FMU's time over the baseline's (recording ξ; steadier than the ratios on a busy
+machine). Run from the repository root::
 
-    python benchmarks/bench_fmu.py [--fmu fmus/build/WlbfmuBearing.fmu]
+    python benchmarks/bench_fmu.py [--fmu fmus/build/WlbfmuBearing.fmu] [--baseline OTHER.fmu]
 
 The last line is one JSON object with ``floor_ratio``, ``floor_ratio_all`` and the other figures.
 """
@@ -127,6 +132,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmu", type=Path, help="reuse this built FMU (skips the table build)")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--baseline", type=Path, help="another bearing FMU timed in the same run")
     args = ap.parse_args()
 
     tmp = Path(tempfile.mkdtemp(prefix="bench_fmu_"))
@@ -157,13 +163,33 @@ def main() -> None:
     _simulate(fmu, start, ["xi"])  # first runs: extraction and imports
     _simulate(trivial, {"x": 1.0})
     _simulate(wide, {"x": 1.0})
-    walls, walls_all, floors, floors_wide = [], [], [], []
-    for _ in range(3):  # interleaved, so that a change of machine load hits all alike
+    if args.baseline:
+        _simulate(args.baseline, start, ["xi"])
+    walls, walls_all, floors, floors_wide, base, base_all = [], [], [], [], [], []
+    # interleaved, so that a change of machine load hits all alike; with a baseline, 8 rounds with
+    # the two bearings in alternating order (the one run first in a round measured faster)
+    for k in range(8 if args.baseline else 3):
+        if args.baseline and k % 2:
+            base.append(_simulate(args.baseline, start, ["xi"]))
+            base_all.append(_simulate(args.baseline, start))
         walls.append(_simulate(fmu, start, ["xi"]))
         walls_all.append(_simulate(fmu, start))
         floors.append(_simulate(trivial, {"x": 1.0}))
         floors_wide.append(_simulate(wide, {"x": 1.0}))
+        if args.baseline and not k % 2:
+            base.append(_simulate(args.baseline, start, ["xi"]))
+            base_all.append(_simulate(args.baseline, start))
     wall, wall_all, floor, floor_wide = map(statistics.median, (walls, walls_all, floors, floors_wide))
+    baseline = {}
+    if args.baseline:
+        paired = statistics.median(w / b for w, b in zip(walls, base, strict=True))
+        baseline = {"baseline_floor_ratio": round(statistics.median(base) / floor, 2),
+                    "baseline_floor_ratio_all": round(statistics.median(base_all) / floor, 2),
+                    "over_baseline": round(paired, 3)}
+        print(f"baseline {args.baseline.name}, same run: recording xi "
+              f"{baseline['baseline_floor_ratio']:.2f} x the floor, all outputs "
+              f"{baseline['baseline_floor_ratio_all']:.2f} x; this FMU over it, recording xi, median "
+              f"of the rounds: {paired:.3f}")
     ratio, ratio_all, ratio_wide = wall / floor, wall_all / floor, wall_all / floor_wide
     outputs = ["xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta", "a_xi", "a_kappa", "a_zeta",
                "lambda_max", "frequency", "eccentricity", "h_min", "contact_load", "k_c", "friction_torque"]
@@ -172,9 +198,10 @@ def main() -> None:
     inst, trivial_inst = _instances(fmu), _instances(trivial)
     met = "met" if ratio <= TARGET_FLOOR_RATIO else "NOT met"
     met_all = "met" if ratio_all <= TARGET_FLOOR_RATIO_ALL else "NOT met"
-    print(f"simulate_fmu {STOP_S:g} s at {STEP_S * 1e3:g} ms, excitation on, median of 3: recording xi "
-          f"{wall:.3f} s = {ratio:.2f} x the floor (target <= {TARGET_FLOOR_RATIO:g}: {met}); recording all "
-          f"outputs {wall_all:.3f} s = {ratio_all:.2f} x (target <= {TARGET_FLOOR_RATIO_ALL:g}: {met_all})")
+    print(f"simulate_fmu {STOP_S:g} s at {STEP_S * 1e3:g} ms, excitation on, median of {len(walls)}: "
+          f"recording xi {wall:.3f} s = {ratio:.2f} x the floor (target <= {TARGET_FLOOR_RATIO:g}: {met}); "
+          f"recording all outputs {wall_all:.3f} s = {ratio_all:.2f} x (target <= "
+          f"{TARGET_FLOOR_RATIO_ALL:g}: {met_all})")
     print(f"floor, same run: trivial pythonfmu FMU {floor:.3f} s ({STOP_S / floor:.0f} x real time); "
           f"bearing recording xi {STOP_S / wall:.0f} x real time")
     print(f"identity FMU with the bearing's {len(wide_outputs)} outputs, all recorded: {floor_wide:.3f} s "
@@ -197,7 +224,7 @@ def main() -> None:
                       "instance_kept_bytes": round(inst["bytes_per_cycle"]),
                       "trivial_instance_ms": round(trivial_inst["seconds"] * 1e3, 3),
                       "trivial_instance_kept_bytes": round(trivial_inst["bytes_per_cycle"]),
-                      "build_s": build_s}))
+                      "build_s": build_s, **baseline}))
 
 
 if __name__ == "__main__":

@@ -46,6 +46,7 @@ CHECKED = iface.checked()
 REAL_OUTPUTS = iface.outputs("Real")
 #: The checked parameters of an instance as one tuple (compared at every step).
 _PARAMETERS = operator.attrgetter(*(name for name, _, _ in CHECKED[2:]))
+_NUMBER = (float, int)
 assert REAL_OUTPUTS[:10] == ("xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta", "a_xi", "a_kappa", "a_zeta",
                             "q"), "the interface and the slave disagree on the motion outputs"
 assert REAL_OUTPUTS[10:] == rt.ALGEBRAIC, "the interface and the runtime disagree on the outputs"
@@ -77,6 +78,9 @@ class WlbfmuBearing(Fmi2Slave):
         self._shown = None  # the operating point whose algebraic outputs are set
         self._prepared = self._prepared_with = None  # inputs and parameters of the held point
         self._readers = {}  # {(type, value references): attrgetter} of the selections read
+        # (operating point, excitation scale, saturation bound) of the last good step; None once
+        # anything is set or restored, which the next step checks and prepares again
+        self._ctx = None
         table = Path(self.resources or ".") / TABLE_FILE
         if table.is_file():  # read-only: at build time the resources folder is pythonfmu's temp copy
             key = (str(table.resolve()), table.stat().st_mtime_ns)
@@ -99,7 +103,7 @@ class WlbfmuBearing(Fmi2Slave):
     def _check(self) -> str:
         # the inputs change every step: check them directly; the parameters only when they change
         w, n = self.W, self.n
-        if not (isinstance(w, float | int) and isinstance(n, float | int) and 0.0 <= w <= 1e8
+        if not (isinstance(w, _NUMBER) and isinstance(n, _NUMBER) and 0.0 <= w <= 1e8
                 and 0.0 <= n <= 1e6):  # also False for NaN
             return self._check_values()
         key = _PARAMETERS(self)
@@ -112,7 +116,7 @@ class WlbfmuBearing(Fmi2Slave):
     def _check_values(self) -> str:
         for name, lo, hi in CHECKED:
             v = getattr(self, name)
-            if not (isinstance(v, float | int) and math.isfinite(v) and lo <= v <= hi):
+            if not (isinstance(v, _NUMBER) and math.isfinite(v) and lo <= v <= hi):
                 return f"{name} = {v!r} is invalid: expected a finite number in [{lo:g}, {hi:g}]"
         if self._runtime is None:
             return f"the operating table {TABLE_FILE} is missing from the FMU resources"
@@ -157,10 +161,12 @@ class WlbfmuBearing(Fmi2Slave):
     def enter_initialization_mode(self):
         self._mode = "initialization"
         self._real_setters = None
+        self._ctx = None
 
     def exit_initialization_mode(self):
         self._mode = "step"
         self._real_setters = None
+        self._ctx = None
         self._dirty = False
         if not self._check():
             self._update_outputs(0.0)
@@ -171,7 +177,8 @@ class WlbfmuBearing(Fmi2Slave):
                      "doStep only after exitInitializationMode", Fmi2Status.error)
             return False
         self._dirty = False
-        problem = self._check()
+        # nothing set or restored since the last good step: its checks still hold
+        problem = "" if self._ctx is not None else self._check()
         if not problem and not (math.isfinite(step_size) and step_size > 0):
             problem = f"step size {step_size!r} is invalid: expected > 0 s"
         if not problem and not math.isfinite(current_time + step_size):
@@ -189,6 +196,7 @@ class WlbfmuBearing(Fmi2Slave):
             done = f"{type(exc).__name__}: {exc}"
         if done is not True:
             r.z = z0
+            self._ctx = None
             self.log(f"t = {current_time:g} s: the state cannot be advanced by {step_size!r} s ({done}); "
                      "step refused, state kept", Fmi2Status.error)
             return False
@@ -196,6 +204,30 @@ class WlbfmuBearing(Fmi2Slave):
 
     def _advance(self, current_time: float, step_size: float):
         """The step proper: True, or why the state cannot be advanced (nothing has been set)."""
+        r = self._runtime
+        ctx = self._ctx
+        if ctx is None:
+            ctx = self._context(current_time)
+        op, scale, limit = ctx
+        motion, q, ratio = r.step(current_time, step_size, scale, limit)
+        saturated = ratio > 1.0
+        if saturated and not self._warned_saturation:
+            self.log(f"t = {current_time:g} s: the linear vibration reached {limit:g} m (lambda_max = "
+                     f"{op.lambda_max:.4g} 1/s); motion scaled back, output 'saturated' set",
+                     Fmi2Status.warning)
+            self._warned_saturation = True
+        elif self._warned_saturation and ratio < 0.5 and op.lambda_max <= 0.0:
+            # the excursion is over (stable again and the motion has decayed): warn again next time;
+            # while unstable, an oscillation passes through zero without ending the excursion
+            self._warned_saturation = False
+        if not self._update_outputs(q, True, op, motion):
+            return "non-finite state or output"
+        self.saturated = saturated
+        self._ctx = ctx
+        return True
+
+    def _context(self, current_time: float):
+        """(operating point, excitation scale, saturation bound [m]) at the inputs and parameters."""
         r = self._runtime
         inputs = (self.W, self.n)
         if inputs == self._prepared and self._checked is self._prepared_with:
@@ -215,21 +247,7 @@ class WlbfmuBearing(Fmi2Slave):
         if scale:
             r.excitation_for(self.seed, self.excitation_period)
         limit = self.saturation_limit or r.table.meta["geometry"]["clearance"]
-        motion, q, ratio = r.step(current_time, step_size, scale, limit)
-        saturated = ratio > 1.0
-        if saturated and not self._warned_saturation:
-            self.log(f"t = {current_time:g} s: the linear vibration reached {limit:g} m (lambda_max = "
-                     f"{op.lambda_max:.4g} 1/s); motion scaled back, output 'saturated' set",
-                     Fmi2Status.warning)
-            self._warned_saturation = True
-        elif self._warned_saturation and ratio < 0.5 and op.lambda_max <= 0.0:
-            # the excursion is over (stable again and the motion has decayed): warn again next time;
-            # while unstable, an oscillation passes through zero without ending the excursion
-            self._warned_saturation = False
-        if not self._update_outputs(q, op=op, motion=motion):
-            return "non-finite state or output"
-        self.saturated = saturated
-        return True
+        return op, scale, limit
 
     # -- access: never raise (a Python exception is fmi2Fatal in pythonfmu 0.7) -------------------
     def _wrong(self, call: str, vr, rule: str) -> None:
@@ -314,6 +332,7 @@ class WlbfmuBearing(Fmi2Slave):
             else:
                 var.setter(value)
                 self._dirty = True
+                self._ctx = None
 
     def set_real(self, vrs, values):
         setters = self._real_setters
@@ -327,6 +346,7 @@ class WlbfmuBearing(Fmi2Slave):
         except KeyError:
             self._set("setReal", Real, vrs, values)
         self._dirty = True
+        self._ctx = None
 
     def set_integer(self, vrs, values):
         self._set("setInteger", Integer, vrs, values)
@@ -356,6 +376,7 @@ class WlbfmuBearing(Fmi2Slave):
         super()._set_fmu_state(state)
         self._real_setters = None
         self._checked = None
+        self._ctx = None
         self._shown = None
         self._prepared = None
         if z is not None and self._runtime is not None:

@@ -37,7 +37,9 @@ def _runtime(duration: float) -> rt.BearingRuntime:
     M, C, K = system_matrices(K_T3, B_T3, KC_T3, 0.0, Dynamics(), 0.3)
     A, b = state_space(M, C, K, forcing_direction(KC_T3, 0.0, 0.3))
     r = rt.BearingRuntime.__new__(rt.BearingRuntime)
-    r._op, r._step_cache, r._cache_floats = SimpleNamespace(A=A, b=b, lambda_max=-1.0), {}, 0
+    acc, acc_q = A[3:].copy(), b[3:].copy()
+    r._op = SimpleNamespace(A=A, b=b, lambda_max=-1.0, acc=acc, acc_q=acc_q)
+    r._clear_cache()
     r._key = None
     r.excitation = rt.Excitation(seed=4, duration=duration)
     r.z = np.zeros(6)
@@ -70,6 +72,26 @@ def test_an_off_grid_long_step_equals_the_split_steps():
     for s0, s1 in itertools.pairwise(steps):
         b.advance(s0, s1 - s0, 1.0)
     np.testing.assert_allclose(a.z, b.z, rtol=0, atol=PERIOD_RTOL * np.abs(b.z).max())
+
+
+def test_memoised_fused_steps_are_the_recomputed_ones_bit_for_bit():
+    """The forced part of a fused step is memoised per start sample: three record periods of 1 ms
+    steps give the same bits as recomputing it at every step (what a rollback relies on), and
+    agree with the unfused path (head/whole samples/tail, then the outputs) to round-off."""
+    memo, fresh, plain = _runtime(0.05), _runtime(0.05), _runtime(0.05)  # 500 samples per period
+    bound, steps, h = 1.0, 150, 1e-3
+    got, ref = [], []
+    for k in range(steps):
+        t = k * h
+        out, q, _ = memo.step(t, (k + 1) * h - t, 1.0, bound)
+        out2, q2, _ = fresh.step(t, (k + 1) * h - t, 1.0, bound)
+        fresh._fused[10][2].clear()  # forget the forced part: recomputed at the next visit
+        q3, _ = plain.advance(t, (k + 1) * h - t, 1.0, bound)
+        got.append([*out, q])
+        ref.append([*out2, q2])
+        assert plain.outputs(q3) == pytest.approx(out, rel=1e-9, abs=1e-9 * max(map(abs, out)))
+    np.testing.assert_array_equal(np.array(got), np.array(ref))
+    assert len(memo._fused[10][2]) == memo.excitation.n // 10  # each start of the period once
 
 
 CHILD = r"""

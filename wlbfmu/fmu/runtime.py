@@ -75,6 +75,10 @@ MAX_SHARED_POINTS = 256
 #: Growth allowed over one chunk of an unstable step, as λ_max·h [-]: e^20 ≈ 5e8 times the
 #: saturation bound stays far from overflow, and the motion is saturated after every chunk.
 CHUNK_GROWTH = 20.0
+#: What one memoised forced part of a fused step (a 9-vector, a float, a tuple and a dict slot,
+#: about 300 bytes) counts against MAX_CACHED_FLOATS: 2000 of them for 1 ms steps through a 2 s,
+#: 10 kHz record (0.6 MB); past the budget steps are not memoised until the cache is cleared.
+FORCED_FLOATS = 40
 #: Chunks of an unstable step actually integrated; beyond this the saturated (non-physical)
 #: motion's phase is not tracked: the step integrates one chunk, then its last MAX_CHUNKS chunks.
 MAX_CHUNKS = 64
@@ -92,10 +96,9 @@ class BearingRuntime:
         self.table = table
         self.z = np.zeros(6)
         self._key = None
-        self._step_cache: dict = {}
-        self._cache_floats = 0
         self.excitation: Excitation | None = None
         self._exc_key = None
+        self._clear_cache()
 
     # -- operating state and modes ---------------------------------------------------------------
     def prepare(self, load: float, speed: float, mj: float, mb: float, ks: float, delta: float,
@@ -127,8 +130,7 @@ class BearingRuntime:
             op, self._op = self._op, previous
             return op
         self._key = key
-        self._step_cache = {}
-        self._cache_floats = 0
+        self._clear_cache()
         return self._op
 
     @property
@@ -156,9 +158,15 @@ class BearingRuntime:
         if key != self._exc_key:
             self.excitation = Excitation(seed=int(seed), duration=float(duration))
             self._exc_key = key
+            self._clear_cache()  # the fused steps' forced responses are of the old record
         return self.excitation
 
     # -- stepping ----------------------------------------------------------------------------------
+    def _clear_cache(self) -> None:
+        self._step_cache: dict = {}
+        self._fused: dict = {}  # {m: fused step of m samples}, entries of _step_cache looked up fast
+        self._cache_floats = 0
+
     def _cache(self, key, make):
         """Cached discretisation ``make()`` under ``key``; the cache is bounded in floats."""
         cached = self._step_cache.get(key)
@@ -166,8 +174,7 @@ class BearingRuntime:
             cached = make()
             size = sum(np.size(a) for a in cached)
             if self._cache_floats + size > MAX_CACHED_FLOATS:
-                self._step_cache.clear()
-                self._cache_floats = 0
+                self._clear_cache()
             self._step_cache[key] = cached
             self._cache_floats += size
         return cached
@@ -320,7 +327,10 @@ class BearingRuntime:
         The usual co-simulation step (excitation on, both ends on the sample grid, at most one
         record period, no chunking) is one fused product: the rows [I; acc] of the outputs are
         multiplied into the step's propagator once per operating point, so the state and the
-        accelerations come out of ``P₉ z + G₉ u`` (the state rows bit-equal to ``P z + G u``).
+        accelerations come out of ``P₉ z + G₉ u``. The excitation is periodic, so the forced part
+        ``G₉ u`` of a step of m samples depends only on the sample it starts at: it is memoised
+        per start (the same product, so bit-equal whether memoised or not), and from the second
+        record period on the step is ``P₉ z + F[start]``.
         """
         exc = self.excitation
         op = self._op
@@ -330,11 +340,21 @@ class BearingRuntime:
             ra, rb = round(a), round(b)
             m = rb - ra
             if abs(a - ra) < GRID_SNAP and abs(b - rb) < GRID_SNAP and 0 < m <= exc.n:
-                P9, G9 = self._cache(("fused", m), lambda: self._make_fused(m))
-                u = exc.samples(ra, m + 1)
-                y = P9 @ self.z + (G9 @ u if q_scale == 1.0 else (G9 @ u) * q_scale)
+                fused = self._fused.get(m)
+                if fused is None:
+                    fused = self._fused[m] = self._cache(("fused", m), lambda: self._make_fused(m))
+                P9, G9, forced = fused
+                i = ra % exc.n
+                f = forced.get(i)  # (G₉ u, q at the step's end) of a step from sample i
+                if f is None:
+                    u = exc.samples(ra, m + 1)
+                    f = (G9 @ u, float(u[-1]))
+                    if self._cache_floats < MAX_CACHED_FLOATS:
+                        forced[i] = f
+                        self._cache_floats += FORCED_FLOATS
+                y = P9 @ self.z + (f[0] if q_scale == 1.0 else f[0] * q_scale)
+                q = f[1] * q_scale
                 self.z = y[:6]  # a view of this step's own vector: never written in place
-                q = float(u[-1]) * q_scale
                 out = y.tolist()
                 peak = max(abs(out[0]), abs(out[1]), abs(out[2])) / bound
                 if peak <= 1.0:
@@ -345,12 +365,13 @@ class BearingRuntime:
         return self.outputs(q), q, peak
 
     def _make_fused(self, m: int):
+        """(P₉, G₉, {start sample: memoised forced part}) of a step of m samples."""
         P, G = self._propagator(m / self.excitation.rate, m)
         op = self._op
         out = np.vstack([np.eye(6), op.acc])  # (9, 6): z and the accelerations
         G9 = out @ G
         G9[6:, -1] += op.acc_q  # + acc_q q with q = u_m
-        return out @ P, G9
+        return out @ P, G9, {}
 
     def _q_now(self, t: float, q_scale: float) -> float:
         if self.excitation is None or q_scale == 0.0:
