@@ -9,6 +9,7 @@ import sys
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from wlbfmu.cli import main
@@ -279,16 +280,46 @@ def test_simulate_bad_time_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[
 
 
 def test_demo_quick_writes_the_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """`wlbfmu demo --quick`: coarse FMU, short ramps, the rig replay, report and summary."""
+    """`wlbfmu demo --quick`: two coarse FMUs (Table 1 and rig), short ramps through the Table 1
+    FMU, the rig log through the rig FMU, report and summary."""
+    import importlib.util
+
+    from wlbfmu.canbridge.replay import ReplaySettings
+    from wlbfmu.fmu.runner import FmuRunner
+
+    make_log = ROOT / "examples" / "rig" / "make_log.py"
+    spec = importlib.util.spec_from_file_location("rig_make_log_demo", make_log)
+    ml = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ml)
+
     assert main(["demo", "--quick", "--out", str(tmp_path), "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
-    assert s["fmu_built"] is True
+    assert {name: f["built"] for name, f in s["fmus"].items()} == {"WlbfmuBearing": True, "WlbfmuRig": True}
     assert set(s["startup"]) == {"2025", "4050", "6000"}
     assert s["startup"]["6000"]["lambda_max_range"][1] > 0  # unstable at start-up speed
-    assert len(s["replay"]["unstable_intervals"]) >= 1
+    # the log goes through the rig bearing: Table 4's geometry (examples/rig/make_log.py's R_B and
+    # W = p · 2 R_B L), on a table over the rig's range, 0.05–0.35 MPa × 5–250 r/min
+    with FmuRunner(tmp_path / "WlbfmuRig.fmu") as rig:
+        assert rig.meta["geometry"]["radius"] == pytest.approx(ml.R_B)
+        assert rig.area * 0.2e6 == pytest.approx(ml.load_from_pressure(0.2))
+        with np.load(Path(rig.unzip) / "resources" / "wlbfmu_table.npz") as z:
+            loads, speeds = z["loads"], z["speeds"] * 30 / np.pi
+    np.testing.assert_allclose([loads[0], loads[-1]], ml.load_from_pressure(np.array([0.05, 0.35])))
+    np.testing.assert_allclose([speeds[0], speeds[-1]], [5.0, 250.0])
+    rep = s["replay"]
+    assert rep["fmu"] == "WlbfmuRig"
+    # nothing out of the rig table: the only stretch not watched is the injected bus-off
+    start, end = ml.INJECTED["bus_off"]["start_s"], ml.INJECTED["bus_off"]["end_s"]
+    (gap,) = rep["not_watched"]
+    assert gap["reason"] == "missing_input"
+    # from input_timeout after the last frame before the bus-off to the first frame after it
+    assert start < gap["start"] < gap["end"] == pytest.approx(end, abs=ReplaySettings().step + 1e-9)
     report = (tmp_path / "report.md").read_text()
     assert "![start-up](startup.png)" in report
     assert "![replay](replay.png)" in report
-    # a second run reuses the FMU in the folder
+    assert "`WlbfmuRig.fmu`: the rig bearing" in report
+    assert "coarse" in report
+    # a second run reuses both FMUs in the folder
     assert main(["demo", "--quick", "--out", str(tmp_path), "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["fmu_built"] is False
+    again = json.loads(capsys.readouterr().out)
+    assert not any(f["built"] for f in again["fmus"].values())

@@ -115,6 +115,7 @@ def test_quickstart_on_the_system_python(tmp_path):
     for png in ("startup.png", "replay.png"):
         assert (out / png).stat().st_size > 1000
     assert (out / "WlbfmuBearing.fmu").is_file()
+    assert (out / "WlbfmuRig.fmu").is_file()  # the rig log goes through the rig bearing
 
     proc = _run(test, clone, {**env, _INNER: "1", "PYTEST_ADDOPTS": _INNER_SELECTION})
     assert proc.returncode == 0, (proc.stdout[-3000:], proc.stderr[-3000:])
