@@ -78,8 +78,9 @@ class WlbfmuBearing(Fmi2Slave):
         self._shown = None  # the operating point whose algebraic outputs are set
         self._prepared = self._prepared_with = None  # inputs and parameters of the held point
         self._readers = {}  # {(type, value references): attrgetter} of the selections read
-        # (operating point, excitation scale, saturation bound) of the last good step; None once
-        # anything is set or restored, which the next step checks and prepares again
+        # (operating point, excitation scale, saturation bound) of the last good step; None once a
+        # parameter is set, the inputs change or a state is restored: the next step then checks and
+        # prepares again
         self._ctx = None
         table = Path(self.resources or ".") / TABLE_FILE
         if table.is_file():  # read-only: at build time the resources folder is pythonfmu's temp copy
@@ -98,6 +99,8 @@ class WlbfmuBearing(Fmi2Slave):
                 # exact for pythonfmu's start attribute; the builder declares them calculated
                 kind["initial"] = Fmi2Initial.exact
             self.register_variable(_TYPES[v.type](v.name, description=v.description, **kind))
+        # setting only these (W, n) keeps the step context while their values do not change
+        self._input_vrs = frozenset(vr for vr, v in self.vars.items() if v.causality == Fmi2Causality.input)
 
     # -- checks --------------------------------------------------------------------------------------
     def _check(self) -> str:
@@ -177,7 +180,9 @@ class WlbfmuBearing(Fmi2Slave):
                      "doStep only after exitInitializationMode", Fmi2Status.error)
             return False
         self._dirty = False
-        # nothing set or restored since the last good step: its checks still hold
+        if self._ctx is not None and (self.W, self.n) != self._prepared:
+            self._ctx = None  # the inputs moved (or are NaN): check and prepare again
+        # nothing else set or restored since the last good step: its checks still hold
         problem = "" if self._ctx is not None else self._check()
         if not problem and not (math.isfinite(step_size) and step_size > 0):
             problem = f"step size {step_size!r} is invalid: expected > 0 s"
@@ -346,7 +351,8 @@ class WlbfmuBearing(Fmi2Slave):
         except KeyError:
             self._set("setReal", Real, vrs, values)
         self._dirty = True
-        self._ctx = None
+        if not self._input_vrs.issuperset(vrs):
+            self._ctx = None  # a parameter (inputs alone: do_step compares their values)
 
     def set_integer(self, vrs, values):
         self._set("setInteger", Integer, vrs, values)

@@ -269,6 +269,32 @@ def test_two_instances_with_different_parameters(bearing_fmu, unzipped):
         b.close()
 
 
+def test_a_parameter_or_input_set_between_steps_applies_at_the_next_step(bearing_fmu, unzipped):
+    """The slave reuses the last step's checks and operating point until something is set: a
+    tunable parameter (μ_c) or a new input value set in step mode must still take effect.
+    Reference: instances started with those values (the state is then driven alike)."""
+    a = Slave(bearing_fmu, unzipped, "changed").start()
+    b = Slave(bearing_fmu, unzipped, "mu04").start(mu_c=0.4)
+    c = Slave(bearing_fmu, unzipped, "w5000").start(mu_c=0.4, W=5000.0)
+    try:
+        _run(a, [1e-3] * 3)
+        before = a.get("lambda_max")
+        a.set(W=2500.0)  # the same input value again: nothing changes
+        _run(a, [1e-3], 3e-3)
+        assert a.get("lambda_max") == before
+        a.set(mu_c=0.4)
+        _run(a, [1e-3] * 2, 4e-3)
+        _run(b, [1e-3] * 6)
+        assert a.get("lambda_max") == b.get("lambda_max") != before
+        a.set(W=5000.0)
+        _run(a, [1e-3], 6e-3)
+        _run(c, [1e-3] * 7)
+        assert a.get("lambda_max", "k_c") == c.get("lambda_max", "k_c")
+    finally:
+        for s in (a, b, c):
+            s.close()
+
+
 @pytest.mark.parametrize(("name", "value"), [("W", math.nan), ("W", -10.0), ("n", math.inf), ("n", -1.0),
                                              ("mu_c", -0.1)])
 def test_bad_input_is_refused_with_a_log_and_the_instance_survives(slave, name, value):
