@@ -27,7 +27,9 @@ The last line is one JSON object with ``floor_ratio``, ``floor_ratio_all`` and t
 from __future__ import annotations
 
 import argparse
+import atexit
 import json
+import shutil
 import statistics
 import subprocess
 import sys
@@ -136,6 +138,7 @@ def main() -> None:
     args = ap.parse_args()
 
     tmp = Path(tempfile.mkdtemp(prefix="bench_fmu_"))
+    atexit.register(shutil.rmtree, tmp, True)  # the FMUs built here
     build_s = None
     fmu = args.fmu
     if fmu is None:
