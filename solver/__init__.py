@@ -2,6 +2,30 @@
 
 Knows nothing of FMI, CAN, files or the command line. Coordinates and sign conventions are
 fixed in :mod:`solver.geometry`; all quantities are SI.
+
+==================  =========================================================================
+module              owns
+==================  =========================================================================
+``constants``       limits, defaults and unit factors: each number in one place
+``params``          the inputs: frozen dataclasses (``Bearing`` and its parts, ``OperatingPoint``)
+``errors``          the exception tree (``BearingError`` and below), picklable
+``geometry``        grid, grooves, rigid film thickness, sign conventions
+``flow_factors``    Patir–Cheng pressure and shear flow factors
+``contact``         Kogut–Etsion asperities on a Gaussian surface; the contact table
+``deformation``     the bonded-layer influence operator of the bush (the paper's IFM)
+``reynolds``        the film at one journal position: ``FilmProblem``, ``FilmState``
+``film_ifm``        the film solve with the influence bush (Newton–Krylov)
+``linesearch``      the film Newton's line search, shared by both film solves
+``equilibrium``     the journal position where film and contact carry the load
+``coefficients``    film stiffness and damping (Eq. 5–9)
+``stability``       the 3-DOF model and its eigenvalues (Eq. 31–37)
+``excitation``      the asperity excitation q(t) (Table 2)
+``response``        the forced response of the 3-DOF model
+``point``           one operating point: equilibrium, coefficients, k_c
+``sweep``           sweeps over operating points and parameters
+``results``         result records: frozen dataclasses
+``_*_jit``          numba kernels, each with a NumPy twin in its public module
+==================  =========================================================================
 """
 
 # Names load on first use (PEP 562): ``import solver.errors`` (the error tree, used by the CAN

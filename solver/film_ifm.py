@@ -33,6 +33,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .linesearch import MeritLineSearch
+
 __all__ = ["GMRES_RTOL", "JACOBIAN_RTOL", "SENSITIVITY_RTOL", "h_stencil", "solve_ifm",
            "two_block_solve"]
 
@@ -49,12 +51,7 @@ SENSITIVITY_RTOL = 1e-7
 # The force Jacobian of the journal-position Newton search: it sets only the outer convergence rate.
 JACOBIAN_RTOL = 1e-3
 GMRES_MAXITER = 400
-MIN_STEP = 1.0 / 64.0
-MERIT_GROWTH = 10.0
 MAX_FILM_CHANGE = 0.5  # as in solver.reynolds: largest change of the film per step, × local film
-# As in solver.reynolds: once a ruptured set comes back (the active-set iteration cycles), the
-# line search turns monotone with this Armijo fraction.
-ARMIJO = 1e-4
 
 
 def h_stencil(problem, p, h, factor, u_half, vel, J) -> np.ndarray:
@@ -220,13 +217,10 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
     else:
         s = np.zeros((nt, rows))
     p_prev = s_prev = dp = ds = None
-    step = 1.0
-    merit_prev = math.inf
+    ls = MeritLineSearch()  # the same rule as the Winkler solve's
     it = 0
     gm_total = 0
     lu = lu_cav = None
-    seen: set[bytes] = set()
-    monotone = False
     while True:
         ev = problem._evaluate(p, hr + s, u_half, vel)
         h, pc, dpc, factor, _, diag, J, Ge, Gv, src, cav, phi, worst = ev
@@ -237,19 +231,15 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
         res = max(res_phi, res_psi)
         merit = (float(np.linalg.norm(phi)) / scale if scale > 0 else 0.0) + float(np.linalg.norm(psi)) / hs
         logger.debug("  ifm it %d: res_phi %.3g res_psi %.3g merit %.3g step %.3g cav %d", it, res_phi,
-                     res_psi, merit, step, int(np.count_nonzero(cav)))
+                     res_psi, merit, ls.step, int(np.count_nonzero(cav)))
         if res <= tol or it >= maxit:
             break
-        bound = (1.0 - ARMIJO * step) * merit_prev if monotone else MERIT_GROWTH * merit_prev
-        if p_prev is not None and merit > bound and step > MIN_STEP:
-            step *= 0.5
-            p = p_prev + step * dp
-            s = s_prev + step * ds
+        if ls.backtrack(merit):
+            p = p_prev + ls.step * dp
+            s = s_prev + ls.step * ds
             it += 1
             continue
-        key = np.packbits(cav).tobytes()
-        monotone = monotone or key in seen
-        seen.add(key)
+        ls.new_direction(cav)
         jh = h_stencil(problem, p, h, factor, u_half, vel, J)
         _hold_ruptured(cav, diag, J, Ge, Gv)
         if scale == 0.0:
@@ -277,7 +267,8 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
         worst_ratio = float(np.max(dh / room))
         if worst_ratio > 1.0:
             step = 1.0 / worst_ratio
-        p_prev, s_prev, merit_prev = p, s, merit
+        ls.accept(merit, step)
+        p_prev, s_prev = p, s
         p = p + step * dp
         s = s + step * ds
         it += 1

@@ -29,6 +29,7 @@ from .contact import ContactTable, build_contact_table, local_film, table_eval
 from .deformation import InfluenceOperator, influence_operator
 from .errors import InputError, ReynoldsConvergenceError
 from .geometry import FilmGrid, make_grid
+from .linesearch import MeritLineSearch
 from .params import Bearing
 from .results import FilmSolution
 
@@ -36,15 +37,6 @@ __all__ = ["FilmProblem", "FilmState", "assemble_numpy", "solve_film"]
 
 logger = logging.getLogger(__name__)
 
-# Non-monotone line search: the active-set steps of a (near-)linear problem may raise the
-# residual norm on the way to the right ruptured set, so only a step that raises it more than
-# MERIT_GROWTH times is halved, down to MIN_STEP.
-MIN_STEP = 1.0 / 64.0
-MERIT_GROWTH = 10.0
-# Once a ruptured set comes back (the active-set iteration cycles: a degenerate cavitation
-# boundary, p ≈ 0 and R ≈ 0 at once, under a deforming, non-M-matrix operator), the line search
-# turns monotone: a step must lower the merit by the Armijo fraction ARMIJO × step.
-ARMIJO = 1e-4
 # Trust region of the soft bush: one Newton step may change the predicted bush deformation at a
 # node by at most this fraction of the local film. Without it, a step from a thin rigid film
 # predicts pressures whose deformation opens the film many times over, and the iteration
@@ -371,12 +363,9 @@ class FilmProblem:
         if p0 is not None:
             p[:, 1:1 + nu] = np.asarray(p0)[:, 1:1 + nu]
         lu = lu_cav = None
-        step = 1.0
         p_prev = delta = None
-        merit_prev = math.inf
+        ls = MeritLineSearch()
         it = 0
-        seen: set[bytes] = set()
-        monotone = False
         while True:
             ev = self._evaluate(p, hr, u_half, vel)
             h, pc, dpc, factor, _, diag, J, Ge, Gv, src, cav, phi, worst = ev
@@ -384,19 +373,15 @@ class FilmProblem:
             merit = float(np.linalg.norm(phi))
             # Without a Couette or squeeze source p = 0 solves the problem exactly.
             res = float(np.abs(phi).max()) / scale if scale > 0.0 else (math.inf if np.any(p) else 0.0)
-            logger.debug("  film it %d: res %.3g merit %.3g step %.3g cav %d", it, res, merit, step,
+            logger.debug("  film it %d: res %.3g merit %.3g step %.3g cav %d", it, res, merit, ls.step,
                          int(np.count_nonzero(cav)))
             if res <= tol or it >= maxit:
                 break
-            bound = (1.0 - ARMIJO * step) * merit_prev if monotone else MERIT_GROWTH * merit_prev
-            if p_prev is not None and merit > bound and step > MIN_STEP:
-                step *= 0.5  # backtrack along the last Newton direction
-                p = p_prev + step * delta
+            if ls.backtrack(merit):  # along the last Newton direction
+                p = p_prev + ls.step * delta
                 it += 1
                 continue
-            key = np.packbits(cav).tobytes()
-            monotone = monotone or key in seen
-            seen.add(key)
+            ls.new_direction(cav)
             _hold_ruptured(cav, diag, J, Ge, Gv)
             if scale == 0.0:
                 p[:] = 0.0
@@ -419,7 +404,8 @@ class FilmProblem:
                 worst_ratio = float(np.max(dh / room))
                 if worst_ratio > 1.0:
                     step = 1.0 / worst_ratio
-            p_prev, merit_prev = p, merit
+            ls.accept(merit, step)
+            p_prev = p
             p = p + step * delta
             it += 1
         _hold_ruptured(cav, diag, J, Ge, Gv)
