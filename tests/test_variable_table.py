@@ -92,3 +92,12 @@ def test_the_summary_names_the_table_unit_of_lambda_max():
 
     r = ReplayResult(np.zeros(0), np.zeros(0), np.zeros(0), columns([]), Counter(), [], [], [], 0.0)
     assert r.summary()["units"]["lambda_max"] == interface.by_name()["lambda_max"].unit
+
+
+def test_the_can_inputs_are_the_table_inputs():
+    """The bridge maps signals onto the FMU's inputs in the units its conversions are written for
+    (speed to r/min, load to newtons: wlbfmu.canbridge.mapping)."""
+    from wlbfmu.canbridge.mapping import INPUT_UNITS
+
+    assert INPUT_UNITS == {v.name: v.unit for v in interface.VARIABLES if v.causality == "input"}
+    assert INPUT_UNITS == {"W": "N", "n": "rpm"}

@@ -17,11 +17,13 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from ..errors import MappingError
+from ..fmu.interface import VARIABLES
 
 __all__ = ["DEFAULT_MAPS", "INPUT_UNITS", "ResolvedMap", "SignalMap", "parse_map", "resolve_maps"]
 
-#: The FMU's inputs and their units.
-INPUT_UNITS = {"W": "N", "n": "rpm"}
+#: The FMU's inputs and their units, from its variable table (``W`` [N], ``n`` [rpm]); the
+#: conversions below are written for these units.
+INPUT_UNITS = {v.name: v.unit for v in VARIABLES if v.causality == "input"}
 #: Mappings used when none are given (the rig DBC of examples/rig/).
 DEFAULT_MAPS = ("W=BearingLoad.LoadingPressure", "n=ShaftSpeed.Speed")
 
