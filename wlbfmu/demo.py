@@ -9,9 +9,10 @@
 4. ``report.md`` with the figures and numbers, and ``summary.json``.
 
 The rig FMU's table is coarse (:data:`RIG_TABLE`): 7 × 7 nodes over the rig's whole range,
-where the default build has 16 × 24 over Table 1's. A rig node costs a bonded-layer film solve of
-0.4–5 s, more at low speed (docs/validation.md §13–§14), so the default grid would take many
-minutes; the demo says what its table is.
+where the default build has 16 × 24 over Table 1's. A rig node solved alone costs a bonded-layer
+film solve of 0.4–6 s, and 3–7 s of CPU a node in the table (its warm starts along load often fail
+on this bush: docs/validation.md §13), so the default grid would take many minutes; the demo says
+what its table is.
 """
 
 from __future__ import annotations
