@@ -15,6 +15,7 @@ from fmpy import extract
 
 from solver import OperatingPoint, solve_point
 from solver.stability import point_modes
+from wlbfmu.fmu.table import table_nodes
 
 from .conftest import FMU_LOADS, FMU_SPEEDS
 from .test_fmu import Slave
@@ -25,12 +26,15 @@ SEED = 20261215
 #: away from the steep high-load region): measured 49 of 50 points; required of at least 95 % (the
 #: one outside is the worst point below).
 TYPICAL_ATOL, TYPICAL_RTOL, TYPICAL_SHARE = 1.0, 0.05, 0.95  # 1/s, -, -
-#: Worst agreement: measured 3.5 1/s at λ = −6.3 1/s (6525 N, 483 r/min). The corners of its
-#: 1000 N × 1.67× speed cell span −74 to +25 1/s and the least-stable mode changes across it (a
-#: real root at three corners, the 1.2 kHz bush mode at the fourth); the coefficients are
-#: interpolated to ~5 % there, and with the solver's coefficients substituted λ_max is the solver's.
-#: Bound: 4 1/s + 20 %, 5.3 1/s at that point (margin for the solver's own changes of the table).
-WORST_ATOL, WORST_RTOL = 4.0, 0.2  # 1/s, -
+#: Worst agreement, against how much λ_max varies over the point's table cell: interpolation can
+#: only miss a fraction of the spread (max − min) of λ_max over the cell's four corner nodes.
+#: Measured: one point beyond 2 1/s (twice the typical tolerance), 3.5 1/s at λ = −6.3 1/s
+#: (6525 N, 483 r/min), 0.035 of its cell's spread: the 1000 N × 1.67× speed cell's corners span
+#: −74 to +25 1/s while the least-stable mode changes across it (a real root at three corners, the
+#: 1.2 kHz bush mode at the fourth). The coefficients are interpolated to ~5 % there; with the
+#: solver's substituted, λ_max is the solver's. Bound: 2 1/s + 0.2 × the spread (a solver whose
+#: fields are steeper than this coarse table resolves fails it as an interpolation problem).
+WORST_ATOL, WORST_SPREAD = 2.0, 0.2  # 1/s, -
 #: Signs must agree wherever the solver's |λ_max| exceeds this [1/s]: the typical interpolation
 #: error, inside which λ_max near 0 may legitimately land on either side (measured: the signs agree
 #: at all 50 points, the smallest |λ_max| among them 0.47 1/s).
@@ -48,20 +52,30 @@ def _points():
 def test_lambda_max_between_nodes_follows_the_solver(bearing_fmu, fmu_bearing, tmp_path):
     s = Slave(bearing_fmu, extract(str(bearing_fmu), str(tmp_path / "unzip")), "offnode").start(
         excitation_on=False)
+    loads, speeds = table_nodes(FMU_LOADS, FMU_SPEEDS)
+    rpms = speeds * 30 / math.pi
+
+    def fmu_lambda(load, rpm):
+        s.set(W=load, n=rpm)
+        return s.get("lambda_max")  # calculated at the inputs just set (no step needed)
+
     rows = []
     try:
         for load, rpm in _points():
-            s.set(W=load, n=rpm)
-            got = s.get("lambda_max")  # calculated at the inputs just set (no step needed)
+            i = min(max(int(np.searchsorted(loads, load)), 1), loads.size - 1)  # cell (i−1, i)
+            j = min(max(int(np.searchsorted(rpms, rpm)), 1), rpms.size - 1)
+            corners = [fmu_lambda(loads[a], rpms[c]) for a in (i - 1, i) for c in (j - 1, j)]
+            got = fmu_lambda(load, rpm)
             ref = point_modes(solve_point(fmu_bearing, OperatingPoint.from_rpm(load, rpm)),
                               fmu_bearing.dynamics).lambda_max
-            rows.append((load, rpm, got, ref))
+            rows.append((load, rpm, got, ref, max(corners) - min(corners)))
     finally:
         s.close()
-    typical = [abs(g - r) <= TYPICAL_ATOL + TYPICAL_RTOL * abs(r) for _, _, g, r in rows]
+    typical = [abs(g - r) <= TYPICAL_ATOL + TYPICAL_RTOL * abs(r) for _, _, g, r, _ in rows]
     assert sum(typical) >= TYPICAL_SHARE * len(rows), rows
-    for load, rpm, got, ref in rows:
-        where = f"W = {load:.0f} N, n = {rpm:.1f} r/min: FMU {got:.4g}, solver {ref:.4g} 1/s"
-        assert abs(got - ref) <= WORST_ATOL + WORST_RTOL * abs(ref), where
+    for load, rpm, got, ref, spread in rows:
+        where = (f"W = {load:.0f} N, n = {rpm:.1f} r/min: FMU {got:.4g}, solver {ref:.4g} 1/s "
+                 f"(cell spread {spread:.3g} 1/s)")
+        assert abs(got - ref) <= WORST_ATOL + WORST_SPREAD * spread, where
         if abs(ref) > SIGN_BAND:
             assert (got > 0) == (ref > 0), where
