@@ -86,14 +86,6 @@ def _ocvirk_saturated(bearing: Bearing, op: OperatingPoint) -> bool:
     return _ocvirk_load(bearing, op.speed, 0.95) < op.load
 
 
-def _bore_force(pr: FilmProblem, field: np.ndarray) -> np.ndarray:
-    """−∫ field · n dA over the bore [N], as :meth:`FilmState.film_force` integrates p."""
-    g = pr.grid
-    w = field @ g.weights
-    scale = -pr.bearing.geometry.radius * (2.0 * math.pi / g.n_theta)
-    return scale * np.array([np.dot(w, g.cos), np.dot(w, g.sin)])
-
-
 def _dry_contact(pr: FilmProblem, x: np.ndarray, s: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     """Asperity contact force [N] of the dry bearing (p_h = 0) at journal position ``x`` [m].
 
@@ -104,11 +96,11 @@ def _dry_contact(pr: FilmProblem, x: np.ndarray, s: np.ndarray | None) -> tuple[
     hr = pr.rigid_film(x)
     zero = np.zeros_like(hr)
     if pr.influence is None:
-        return _bore_force(pr, pr._local(hr, zero)[1]), None
+        return pr.contact_force(pr._local(hr, zero)[0]), None
     shape = hr.shape
     s = np.zeros(shape) if s is None else s.copy()
     for _ in range(DRY_MAX_NEWTON):
-        _, pc, dpc, _ = pr._local(hr + s, zero)
+        h, pc, dpc, _ = pr._local(hr + s, zero)
         psi = s - pr.nonlocal_deformation(pc)
         if float(np.abs(psi).max()) <= DRY_TOL * pr.sigma:
             break
@@ -119,7 +111,7 @@ def _dry_contact(pr: FilmProblem, x: np.ndarray, s: np.ndarray | None) -> tuple[
         op = spla.LinearOperator((psi.size, psi.size), matvec=matvec, dtype=float)
         ds, _ = spla.gmres(op, -psi.ravel(), rtol=1e-3, atol=0.0, restart=40, maxiter=4)
         s = s + ds.reshape(shape)
-    return _bore_force(pr, pc), s
+    return pr.contact_force(h), s
 
 
 def dry_contact_guess(pr: FilmProblem, load: float) -> tuple[np.ndarray, np.ndarray | None]:

@@ -37,6 +37,17 @@ __all__ = ["FilmProblem", "FilmState", "assemble_numpy", "solve_film"]
 
 logger = logging.getLogger(__name__)
 
+# Gauss–Legendre points per axial interval of the contact integrals (load, k_c, their Jacobian),
+# with the film linear between the rows. The asperity pressure decays over a fraction of σ while
+# the film rises by several σ across an end cell, where the last contact sits (the film is
+# thinnest at the free ends): node values weigh it by whatever the nearest row happens to see.
+# 8 points integrate that tail to < 1e-4 against 32 at the Table 3 and lift-off points
+# (tests/test_contact.py).
+CONTACT_GAUSS_POINTS = 8
+_GAUSS_T, _GAUSS_W = np.polynomial.legendre.leggauss(CONTACT_GAUSS_POINTS)
+_GAUSS_T = 0.5 * (_GAUSS_T + 1.0)  # on [0, 1]
+_GAUSS_W = 0.5 * _GAUSS_W
+
 # Trust region of the soft bush: one Newton step may change the predicted bush deformation at a
 # node by at most this fraction of the local film. Without it, a step from a thin rigid film
 # predicts pressures whose deformation opens the film many times over, and the iteration
@@ -90,8 +101,8 @@ class FilmState:
 
     @property
     def contact_force(self) -> np.ndarray:
-        """Asperity contact force on the journal [F_ξ, F_κ] [N]."""
-        return self._integrate(self.pc)
+        """Asperity contact force on the journal [F_ξ, F_κ] [N] (sub-cell in y)."""
+        return self.problem.contact_force(self.h)
 
     # ---- linearisation -----------------------------------------------------------------------
     def _solve_linear(self, rhs: np.ndarray, approximate: bool = False) -> np.ndarray:
@@ -178,17 +189,16 @@ class FilmState:
         cols = []
         for j, n in enumerate((pr.grid.cos, pr.grid.sin)):
             dh = self.factor * (-n[:, None] + pr.alpha * dpe[j] + ds[j])
-            cols.append(self._integrate(dpe[j]) + self._integrate(self.dpc * dh))
+            cols.append(self._integrate(dpe[j]) + pr.contact_force(self.h, dh))
         return np.column_stack(cols)
 
     def contact_stiffness(self) -> float:
-        """k_c: the Eq. 18 local contact stiffness integrated over the bore [N/m]."""
+        """k_c: the Eq. 18 local contact stiffness integrated over the bore [N/m] (sub-cell in y)."""
         pr = self.problem
         if not pr.table.active:
             return 0.0
-        _, _, k = table_eval(pr.table, self.h)
-        g = pr.grid
-        return float(pr.bearing.geometry.radius * (2 * math.pi / g.n_theta) * np.sum(k @ g.weights))
+        cols = pr.contact_columns(self.h, 2)
+        return float(pr.bearing.geometry.radius * (2 * math.pi / pr.grid.n_theta) * np.sum(cols))
 
     def viscous_friction(self) -> float:
         """Viscous friction force of the film on the journal, opposing rotation [N].
@@ -301,6 +311,34 @@ class FilmProblem:
             g.cos, g.sin, float(vel[0]), float(vel[1]), g.dx, g.dy, u_half,
             1.0 / (12.0 * self.bearing.lubricant.viscosity), self.sigma, self.h_floor,
             self.rough, g.mirror, g.face_weight)
+
+    def contact_columns(self, h: np.ndarray, which: int, dh: np.ndarray | None = None) -> np.ndarray:
+        """∫ over y of a contact-table quantity on each θ column [·m], the film linear in y.
+
+        ``which``: 0 = p_c(h), 2 = the local stiffness k(h); 1 = dp_c/dh times ``dh`` (a nodal
+        field, interpolated linearly like the film: the derivative of the 0-integral along
+        ``dh``). Gauss–Legendre on every axial interval (``CONTACT_GAUSS_POINTS``), over the full
+        width (the mirrored half counted twice).
+        """
+        g = self.grid
+        t = _GAUSS_T[None, None, :]
+        hq = h[:, :-1, None] + t * (h[:, 1:, None] - h[:, :-1, None])
+        vals = table_eval(self.table, hq)[which]
+        if dh is not None:
+            vals = vals * (dh[:, :-1, None] + t * (dh[:, 1:, None] - dh[:, :-1, None]))
+        cols = g.dy * np.einsum("ijk,k->i", vals, _GAUSS_W)
+        return 2.0 * cols if g.mirror else cols
+
+    def contact_force(self, h: np.ndarray, dh: np.ndarray | None = None) -> np.ndarray:
+        """Asperity contact force on the journal [F_ξ, F_κ] [N] at film ``h`` (sub-cell in y).
+
+        With ``dh`` (a nodal film change [m]): the force's derivative along it instead [N].
+        """
+        if not self.table.active:
+            return np.zeros(2)
+        cols = self.contact_columns(h, 0 if dh is None else 1, dh)
+        scale = -self.bearing.geometry.radius * (2.0 * math.pi / self.grid.n_theta)
+        return scale * np.array([np.dot(cols, self.grid.cos), np.dot(cols, self.grid.sin)])
 
     def nonlocal_deformation(self, q: np.ndarray) -> np.ndarray:
         """(A − α I) q: the non-local part of the influence-bush deformation [m]."""

@@ -9,7 +9,10 @@ import pytest
 from solver import Bearing, FilmProblem, OperatingPoint, film_coefficients, solve_equilibrium
 
 FD_RTOL = 0.02  # docs/model.md §5: both methods agree within 2 % on the reference cases
-FINE_FD_STEP = 1e-4  # a tenth of the standard step: the ruptured set stays put for the small cross terms
+# A thirtieth of the standard step: the ruptured set stays put for the small cross terms (b_ξκ at
+# Table 3, against the linearised value: 6.5 % at 1e-3, 5.4 % at 3e-4, 2.1 % at 1e-4, 9e-6 at
+# 3e-5 and at 1e-5 of C, i.e. converged once the rupture boundary no longer moves).
+FINE_FD_STEP = 3e-5
 
 
 def _max_rel(a: np.ndarray, b: np.ndarray) -> float:
@@ -25,8 +28,9 @@ def test_table3_point(table3_equilibrium):
     assert fd.method == "fd"
     np.testing.assert_allclose(lin.k, fd.k, rtol=FD_RTOL)
     # b_ξκ is 0.4 % of b_ξξ here; at the standard step the ruptured set moves and its difference
-    # is 4.5 % of itself (0.02 % of the matrix), falling with the step as a truncation error
-    # must (0.45 % at step/3). So: the matrix at the standard step, every entry at step/10.
+    # is 6.5 % of itself (0.03 % of the matrix), vanishing once the step is small enough for the
+    # rupture boundary to stay put (FINE_FD_STEP). So: the matrix at the standard step, every
+    # entry at the fine one.
     assert _max_rel(lin.b, fd.b) < FD_RTOL
     fine = film_coefficients(st, "fd", step=FINE_FD_STEP)
     np.testing.assert_allclose(lin.b, fine.b, rtol=FD_RTOL)

@@ -18,6 +18,9 @@ KE_STIFFNESS_JUMP_MAX = 0.13
 DERIV_RTOL = 1e-6  # central difference vs analytic stiffness inside one regime
 FIELD_RTOL = 0.01  # contact stiffness vs numerical derivative of the load: quadrature and table error
 QUADRATURE_RTOL = 1e-7  # 8 vs 24 Gauss points per σ/4 panel (the far tail, H = 5, sets it)
+# Contact load per column, 8 vs 32 Gauss points per axial interval (docs/model.md §6): the
+# steep tail of p_c(h) across an end cell.
+SUBCELL_RTOL = 1e-4
 TABLE_VALUE_RTOL = 1e-6  # cubic Hermite on a 0.01σ grid: O(Δ⁴) in the value
 TABLE_SLOPE_RTOL = 1e-3  # its derivative, and linear interpolation of k: O(Δ²)
 
@@ -127,17 +130,48 @@ def test_bore_contact_stiffness_is_derivative_of_contact_load(table3_equilibrium
     """k_c (Eq. 16: local stiffness over the bore) vs −dW_c/dδ for a uniform approach δ."""
     _, st = table3_equilibrium
     pr = st.problem
-    g = pr.grid
-    dA = pr.bearing.geometry.radius * 2 * math.pi / g.n_theta * g.weights
+    scale = pr.bearing.geometry.radius * 2 * math.pi / pr.grid.n_theta
 
     def load(delta: float) -> float:
-        p, _, _ = table_eval(pr.table, st.h - delta)
-        return float(np.sum(p * dA))
+        return float(scale * np.sum(pr.contact_columns(st.h - delta, 0)))
 
     d = 1e-4 * pr.bearing.surface.roughness
     fd = (load(d) - load(-d)) / (2 * d)
     assert st.contact_stiffness() == pytest.approx(fd, rel=FIELD_RTOL)
     assert st.contact_stiffness() > 0
+
+
+def _gauss_columns(pr, h, points: int) -> np.ndarray:
+    """∫ p_c dy per θ column with ``points`` Gauss–Legendre points per interval, h linear in y
+    (written here from the definition, independently of the solver's quadrature)."""
+    x, w = np.polynomial.legendre.leggauss(points)
+    t, w = 0.5 * (x + 1.0), 0.5 * w
+    g = pr.grid
+    cols = np.zeros(g.n_theta)
+    for j in range(g.rows - 1):
+        for tk, wk in zip(t, w, strict=True):
+            p, _, _ = table_eval(pr.table, (1 - tk) * h[:, j] + tk * h[:, j + 1])
+            cols += g.dy * wk * p
+    return 2.0 * cols if g.mirror else cols
+
+
+@pytest.mark.parametrize(("load", "rpm"), [(2500.0, 400.0), (4050.0, 1150.0)])
+def test_contact_load_sub_cell_quadrature_is_converged(default_problem, load, rpm):
+    """The contact integrals' 8 points per axial interval against 32, at the Table 3 point and
+    near the 4050 N lift-off, where the last contact sits in the end cells."""
+    from solver import OperatingPoint, solve_equilibrium
+    from solver.reynolds import CONTACT_GAUSS_POINTS
+
+    _, st = solve_equilibrium(default_problem.bearing, OperatingPoint.from_rpm(load, rpm),
+                              problem=default_problem)
+    ours = default_problem.contact_columns(st.h, 0)
+    assert CONTACT_GAUSS_POINTS == 8
+    np.testing.assert_allclose(ours, _gauss_columns(default_problem, st.h, 8), rtol=1e-12, atol=0.0)
+    ref = _gauss_columns(default_problem, st.h, 32)
+    assert np.sum(ours) == pytest.approx(np.sum(ref), rel=SUBCELL_RTOL)
+    # and the node quadrature it replaced is far off there (the reason for it)
+    nodal = default_problem.grid.weights @ table_eval(default_problem.table, st.h)[0].T
+    assert abs(np.sum(nodal) / np.sum(ref) - 1.0) > 10 * SUBCELL_RTOL
 
 
 def test_smooth_surface_has_no_contact():
