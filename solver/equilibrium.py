@@ -225,12 +225,16 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
             p0 = ph[:, :pr.grid.rows]
     else:
         x = ocvirk_guess(bearing, op)
-        if pr.table.active:
-            # A soft bush: where the dry contact alone needs the journal well beyond the
-            # clearance, the film carries a small share and the dry position is the nearer start.
-            xd, sd = dry_contact_guess(pr, W)
-            if xd[0] > (1.0 + MAX_STEP) * C:
-                x, s0, dry = xd, sd, True
+    soft = guess is not None and float(np.hypot(*guess.position)) > (1.0 + MAX_STEP) * C
+    if pr.table.active and (guess is None or soft):
+        # A soft bush: where the dry contact alone needs the journal well beyond the clearance,
+        # the film carries a small share and the dry position is the nearer start. Nearer also
+        # than a neighbour's solution out there (on the rig, warm starts from the next load down
+        # failed 4 times in 6 and took 2 s where this start takes 0.5 s); a neighbour inside
+        # 1.25 C (a stiff bush, the warm starts of maps) is kept without the dry search's cost.
+        xd, sd = dry_contact_guess(pr, W)
+        if xd[0] > (1.0 + MAX_STEP) * C:
+            x, s0, dry, p0 = xd, sd, True, None
     total_film_its = 0
     # From the dry start a direct solve either converges quickly or not at all (the speed
     # continuation below then takes over): do not spend the full iteration budget on it.
