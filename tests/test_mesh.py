@@ -125,12 +125,14 @@ def _crossing(grid: Grid, load: float, kind: str) -> float:
 
 
 CRIT_2025_REASON = (
-    "critical speed at 2025 N: 18.7 r/min on 160 x 41, 15.0 on 320 x 81, 17.1 on 640 x 81: "
-    "320 x 81 is not converged there itself (rupture boundary of the linearised film, §3)"
+    "critical speed at 2025 N (Eq. 31's row): 18.7 r/min on 160 x 41, 15.0 on 320 x 81, 17.1 on "
+    "640 x 81, measured before the sub-cell contact integrals: 320 x 81 is not converged there "
+    "itself (rupture boundary of the linearised film, §3)"
 )
 LIFT_4050_REASON = (
-    "lift-off at 4050 N: 1266 / 1082 / 968 r/min on 160 x 41 / 81 / 161 (1081 on 320 x 81): the "
-    "thinnest film sits at the bearing ends, its contact in the first axial cell (§3)"
+    "lift-off at 4050 N: 1034 / 958 r/min on 160 x 41 / 160 x 81 (958 on 320 x 81), +8 %; it was "
+    "1266 / 1082 before the contact was integrated inside the axial cells: the thinnest film sits "
+    "at the bearing ends, and the lift-off still falls with the axial grid (§3)"
 )
 
 
