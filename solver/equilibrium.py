@@ -255,10 +255,6 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
     res = float(np.linalg.norm(r)) / W
     it = 0
     maxit = bearing.tolerances.max_equilibrium_iterations
-    # Trust radius of the position step: where a step had to be halved, the next one starts
-    # from the length that worked (each failed trial is a whole film solve, up to its iteration
-    # budget), and it grows back by 2 after every step taken whole.
-    radius = MAX_STEP * C
     while st.success and res > tol and it < maxit:
         it += 1
         jac = st.force_jacobian()
@@ -273,9 +269,8 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
                          "Jacobian, stepping along the unbalanced force", W, op.speed, it)
             dx = r / np.linalg.norm(r) * MAX_STEP * C
         n = float(np.linalg.norm(dx))
-        if n > radius:
-            dx *= radius / n
-        halved = False
+        if n > MAX_STEP * C:
+            dx *= MAX_STEP * C / n
         for _ in range(MAX_BACKTRACK + 1):
             trial = pr.solve(x + dx, op.speed, p0=st.p, s0=st.shift,
                              max_iterations=DIRECT_ITERATIONS if dry else None)
@@ -285,10 +280,7 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
                 # gap floor, where the conductance has a kink): the speed continuation does not.
                 trial, its = _film_with_speed_continuation(pr, x + dx, op.speed, st.shift)
                 total_film_its += its
-            elif not trial.success and not halved:
-                # A cold start once per iteration: over the table1 grid it rescued 8 warm trials
-                # and failed 203 times (12,180 film iterations), nearly all on halved steps,
-                # where the warm start from the nearer position is the better bet.
+            elif not trial.success:
                 trial = pr.solve(x + dx, op.speed)
                 total_film_its += trial.iterations
             r_t = _residual(trial, W)
@@ -296,14 +288,11 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
             if trial.success and res_t < res:
                 break
             dx *= 0.5
-            halved = True
         logger.debug("equilibrium it %d: e/C = (%.4f, %.4f), residual %.3g -> %.3g, film %s (%d its, %.2g)",
                      it, *((x + dx) / C), res, res_t, trial.success, trial.iterations, trial.residual)
         if not trial.success:
             st = trial
             break
-        radius = (float(np.linalg.norm(dx)) if halved
-                  else min(MAX_STEP * C, max(radius, 2.0 * float(np.linalg.norm(dx)))))
         x, st, r, res = x + dx, trial, r_t, res_t
     eq = _record(bearing, op, st, it, total_film_its, res, bool(st.success and res <= tol))
     if not eq.success:
