@@ -13,7 +13,8 @@ module              owns
 ``flow_factors``    Patir–Cheng pressure and shear flow factors
 ``contact``         Kogut–Etsion asperities on a Gaussian surface; the contact table
 ``deformation``     the bonded-layer influence operator of the bush (the paper's IFM)
-``reynolds``        the film at one journal position: ``FilmProblem``, ``FilmState``
+``reynolds``        the film equation at one journal position: ``FilmProblem``
+``film_state``      the solved film: forces, linearisation, k_c (``FilmState``)
 ``film_ifm``        the film solve with the influence bush (Newton–Krylov)
 ``linesearch``      the film Newton's line search, shared by both film solves
 ``equilibrium``     the journal position where film and contact carry the load

@@ -131,7 +131,7 @@ class PointResult:
         Wall time of the solve [s].
     viscous_friction : float
         Film shear force on the journal, opposing rotation [N] (see
-        :meth:`solver.reynolds.FilmState.viscous_friction`); the asperity friction μ_c × contact
+        :meth:`solver.film_state.FilmState.viscous_friction`); the asperity friction μ_c × contact
         load comes on top and depends on μ_c.
     """
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -28,6 +27,7 @@ from . import flow_factors as ff
 from .contact import ContactTable, build_contact_table, local_film, table_eval
 from .deformation import InfluenceOperator, influence_operator
 from .errors import InputError, ReynoldsConvergenceError
+from .film_state import FilmState
 from .geometry import FilmGrid, make_grid
 from .linesearch import MeritLineSearch
 from .params import Bearing
@@ -53,181 +53,6 @@ _GAUSS_W = 0.5 * _GAUSS_W
 # predicts pressures whose deformation opens the film many times over, and the iteration
 # oscillates between overshoots (soft elastohydrodynamic contact).
 MAX_FILM_CHANGE = 0.5
-GMRES_MAXITER_REPORT = 400  # reported with a failed linearised influence-bush solve
-
-
-@dataclass(eq=False)
-class FilmState:
-    """A converged (or last) film solve with what is needed to linearise it.
-
-    Not frozen: it caches the LU factorisation lazily. Public results are :class:`FilmSolution`.
-    """
-
-    problem: FilmProblem
-    position: np.ndarray
-    speed: float
-    velocity: np.ndarray
-    p: np.ndarray  # (n_theta, rows) film pressure
-    h: np.ndarray
-    pc: np.ndarray
-    dpc: np.ndarray
-    factor: np.ndarray  # 1 / (1 − α dp_c/dh)
-    jac: sp.csc_matrix  # ∂Φ/∂p at the solution (ruptured rows = identity·d)
-    ge: np.ndarray  # (nu·n_theta, 2) ∂Φ/∂e at fixed p
-    gv: np.ndarray  # (nu·n_theta, 2) ∂Φ/∂v
-    cavitated: np.ndarray
-    iterations: int
-    residual: float
-    success: bool
-    shift: np.ndarray | None = None  # non-local bush deformation s = N q (influence bush only)
-    jh: np.ndarray | None = None  # ∂R/∂h stencil at the solution (influence bush only)
-    krylov_iterations: int = 0  # GMRES iterations of the influence-bush solve
-    _lu: object = None
-    _lu_last_step: object = None  # LU of the last Newton step's matrix (same ruptured set)
-    _ifm_sens: object = None  # cached (dp, ds) of the four perturbations (influence bush)
-
-    # ---- integrals -------------------------------------------------------------------------
-    def _integrate(self, field: np.ndarray) -> np.ndarray:
-        """−∫ field · n dA over the bore, [ξ, κ] (the force of a pressure field on the journal)."""
-        g = self.problem.grid
-        w = field @ g.weights
-        scale = -self.problem.bearing.geometry.radius * (2.0 * math.pi / g.n_theta)
-        return scale * np.array([np.dot(w, g.cos), np.dot(w, g.sin)])
-
-    @property
-    def film_force(self) -> np.ndarray:
-        """Film force on the journal [F_ξ, F_κ] [N]."""
-        return self._integrate(self.p)
-
-    @property
-    def contact_force(self) -> np.ndarray:
-        """Asperity contact force on the journal [F_ξ, F_κ] [N] (sub-cell in y)."""
-        return self.problem.contact_force(self.h)
-
-    # ---- linearisation -----------------------------------------------------------------------
-    def _solve_linear(self, rhs: np.ndarray, approximate: bool = False) -> np.ndarray:
-        if approximate and self._lu is None and self._lu_last_step is not None:
-            return self._lu_last_step.solve(rhs)
-        if self._lu is None:
-            self._lu = spla.splu(self.jac, permc_spec="MMD_AT_PLUS_A")
-        return self._lu.solve(rhs)
-
-    def sensitivities(self, approximate: bool = False) -> tuple[np.ndarray, np.ndarray]:
-        """∂p/∂(e_ξ, e_κ) [Pa/m] and ∂p/∂(v_ξ, v_κ) [Pa·s/m], each (2, n_theta, rows).
-
-        From the linearised film equation at the solution with the ruptured set held (Eq. 5–7:
-        perturbation pressures vanish where p_h = 0), including the local bush deformation.
-        """
-        pr = self.problem
-        nt, rows, nu = pr.grid.n_theta, pr.grid.rows, pr.grid.unknown_rows
-        if pr.influence is not None:
-            sol = self._ifm_sensitivities(positions_only=approximate)[0]
-            if sol.shape[1] == 2:  # only the position columns (force Jacobian): no velocities
-                sol = np.column_stack([sol, np.zeros_like(sol)])
-        else:
-            sol = -self._solve_linear(np.column_stack([self.ge, self.gv]), approximate)
-        out = np.zeros((4, nt, rows))
-        out[:, :, 1:1 + nu] = sol.T.reshape(4, nt, nu)
-        return out[:2], out[2:]
-
-    def _ifm_sensitivities(self, positions_only: bool = False) -> tuple[np.ndarray, np.ndarray]:
-        """(dp, ds) of the perturbations (e_ξ, e_κ, v_ξ, v_κ), influence bush (cached).
-
-        ``positions_only``: the two position columns, to a looser tolerance (the Newton search
-        on the journal position needs a Jacobian, not a coefficient).
-        """
-        need = 2 if positions_only else 4
-        if self._ifm_sens is None or self._ifm_sens[0].shape[1] < need:
-            from .film_ifm import JACOBIAN_RTOL, SENSITIVITY_RTOL, two_block_solve
-
-            pr = self.problem
-            g = pr.grid
-            if positions_only and self._lu is None and self._lu_last_step is not None:
-                # The Newton search's Jacobian: δp eliminated with the last step's LU (same
-                # ruptured set, a quadratically small step away), as the Winkler solve does.
-                lu = self._lu_last_step
-            else:
-                if self._lu is None:
-                    self._lu = spla.splu(self.jac, permc_spec="MMD_AT_PLUS_A")
-                lu = self._lu
-            dn = self.dpc * self.factor
-            r_psi = np.zeros((g.n_theta * g.rows, 4))
-            for j, n in enumerate((g.cos, g.sin)):
-                r_psi[:, j] = pr.nonlocal_deformation(dn * n[:, None]).ravel()
-            rtol = JACOBIAN_RTOL if positions_only else SENSITIVITY_RTOL
-            dp, ds, _, ok = two_block_solve(pr, lu, self.jh, self.factor, self.dpc,
-                                            self.cavitated,
-                                            np.column_stack([self.ge, self.gv])[:, :need],
-                                            r_psi[:, :need], rtol)
-            if not ok:
-                raise ReynoldsConvergenceError("linearised influence-bush film (GMRES)",
-                                               GMRES_MAXITER_REPORT, SENSITIVITY_RTOL, self.solution())
-            self._ifm_sens = (dp, ds)
-        return self._ifm_sens
-
-    def coefficients(self) -> tuple[np.ndarray, np.ndarray]:
-        """Film stiffness k_ij = −∂F_i/∂e_j [N/m] and damping b_ij = −∂F_i/∂v_j [N·s/m]."""
-        dpe, dpv = self.sensitivities()
-        k = -np.column_stack([self._integrate(dpe[0]), self._integrate(dpe[1])])
-        b = -np.column_stack([self._integrate(dpv[0]), self._integrate(dpv[1])])
-        return k, b
-
-    def force_jacobian(self) -> np.ndarray:
-        """d(F_film + F_contact)/d(e_ξ, e_κ) at fixed velocity [N/m], 2×2.
-
-        For the Newton search on the journal position only: it may use the factorisation of the
-        film solve's last Newton step (the matrix one quadratically small step earlier, same
-        ruptured set) instead of a new one. The coefficients always use the exact matrix.
-        """
-        pr = self.problem
-        if pr.influence is not None:
-            self._ifm_sensitivities(positions_only=True)
-        dpe, _ = self.sensitivities(approximate=True)
-        nt, rows = pr.grid.n_theta, pr.grid.rows
-        ds = (self._ifm_sensitivities(positions_only=True)[1][:, :2].T.reshape(2, nt, rows)
-              if pr.influence is not None else np.zeros((2, nt, rows)))
-        cols = []
-        for j, n in enumerate((pr.grid.cos, pr.grid.sin)):
-            dh = self.factor * (-n[:, None] + pr.alpha * dpe[j] + ds[j])
-            cols.append(self._integrate(dpe[j]) + pr.contact_force(self.h, dh))
-        return np.column_stack(cols)
-
-    def contact_stiffness(self) -> float:
-        """k_c: the Eq. 18 local contact stiffness integrated over the bore [N/m] (sub-cell in y)."""
-        pr = self.problem
-        if not pr.table.active:
-            return 0.0
-        cols = pr.contact_columns(self.h, 2)
-        return float(pr.bearing.geometry.radius * (2 * math.pi / pr.grid.n_theta) * np.sum(cols))
-
-    def viscous_friction(self) -> float:
-        """Viscous friction force of the film on the journal, opposing rotation [N].
-
-        **[A]** Smooth-film shear on the local gap (no Patir–Cheng shear-stress factors), the
-        gap floored at the film model's ``h_floor``: Couette ``η ω R / h`` plus the Poiseuille
-        part ``(h / 2R) ∂p/∂θ``, integrated over the bore. The cavitated zone is taken as full
-        of water (Couette shear everywhere), which bounds the friction from above; groove
-        bottoms, 2 mm deep, add almost nothing.
-        """
-        pr = self.problem
-        g = pr.grid
-        R = pr.bearing.geometry.radius
-        h = np.maximum(self.h, pr.h_floor)
-        dtheta = 2.0 * math.pi / g.n_theta
-        dpdt = (np.roll(self.p, -1, axis=0) - np.roll(self.p, 1, axis=0)) / (2.0 * dtheta)
-        tau = pr.bearing.lubricant.viscosity * self.speed * R / h + 0.5 * h * dpdt / R
-        return float(R * dtheta * np.sum(tau @ g.weights))
-
-    def solution(self) -> FilmSolution:
-        """Public record of this film (fields on the full width)."""
-        g = self.problem.grid
-        nu = g.unknown_rows
-        return FilmSolution(
-            theta=g.theta.copy(), y=g.y.copy(), h=g.full(self.h), p_h=g.full(self.p),
-            p_c=g.full(self.pc), film_force=self.film_force, contact_force=self.contact_force,
-            iterations=self.iterations, residual=self.residual, success=self.success,
-            cavitated_fraction=float(np.count_nonzero(self.cavitated)) / (g.n_theta * nu),
-        )
 
 
 def _hold_ruptured(cav, diag, J, Ge, Gv) -> None:
