@@ -21,6 +21,9 @@ Run from the repository root::
     python benchmarks/bench_point.py [--repeat N] [--json-only]
 
 It prints a table and, as its last line, one JSON object (``warm_median_s``, ``cold_s``, ...).
+
+(Over 450 lines: one benchmark whose rows, cold, warm, the split of a warm call and the model
+rows, share one timing harness and one JSON record.)
 """
 
 from __future__ import annotations

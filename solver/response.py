@@ -18,6 +18,9 @@ The model is linear: with λ_max > 0 (unstable friction-induced vibration) the r
 as e^{λ_max t} without bound (docs/model.md §9). :func:`simulate` says so in ``Response.message`` and
 ``Response.bounded``; if the state overflows to non-finite values the march stops, the output is
 truncated to the last finite sample and ``success`` is False. No NaN is ever returned.
+
+(466 lines, over the 450 of one job per module: the two integrators, the discretisation they
+share and the one result record are one contract, documented and tested together.)
 """
 
 from __future__ import annotations

@@ -5,6 +5,9 @@ layer and Lamé's thick tube (closed forms), Boussinesq/Love's uniformly loaded 
 half-space (checked here against a numerical quadrature of the point-load kernel), an independent
 plane-strain finite-element solution of the layer (scikit-fem, 9-node quadrilaterals) and a
 quadrature of the plane-strain layer compliance over a strip's spectrum.
+
+(Over 450 lines: most of it is the finite-element reference itself, its graded meshes and its
+boundary conditions, which belong beside the checks that use them.)
 """
 
 from __future__ import annotations
