@@ -9,7 +9,6 @@ field order is :data:`wlbfmu.fmu.operating.FIELDS`.
 from __future__ import annotations
 
 import json
-import math
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
@@ -19,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from solver.constants import LOAD_RANGE_N, RAD_S_PER_RPM, SPEED_RANGE_RPM
 from solver.errors import InputError, check_finite
 from solver.params import Bearing
 from solver.sweep import Case, Line, PointRecord, run_lines
@@ -28,7 +28,7 @@ from .operating import FIELDS
 
 __all__ = ["OperatingTable", "build_table", "load_table", "save_table", "table_nodes"]
 
-RPM = math.pi / 30.0
+RPM = RAD_S_PER_RPM
 TABLE_FORMAT = 1
 
 
@@ -63,11 +63,11 @@ def table_nodes(load_range: tuple[float, float, int], speed_range_rpm: tuple[flo
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Load nodes (evenly spaced) [N] and speed nodes (log-spaced) [rad/s]."""
     lo, hi, n = load_range
-    check_finite("loads.start", lo, 0.0, 1e8, lo_open=True, unit="N")
-    check_finite("loads.stop", hi, lo, 1e8, lo_open=True, unit="N")
+    check_finite("loads.start", lo, LOAD_RANGE_N[0], LOAD_RANGE_N[1], lo_open=True, unit="N")
+    check_finite("loads.stop", hi, lo, LOAD_RANGE_N[1], lo_open=True, unit="N")
     slo, shi, ns = speed_range_rpm
-    check_finite("speeds.start", slo, 0.0, 9.5e5, lo_open=True, unit="r/min")
-    check_finite("speeds.stop", shi, slo, 9.5e5, lo_open=True, unit="r/min")
+    check_finite("speeds.start", slo, 0.0, SPEED_RANGE_RPM[1], lo_open=True, unit="r/min")
+    check_finite("speeds.stop", shi, slo, SPEED_RANGE_RPM[1], lo_open=True, unit="r/min")
     for name, count in (("loads.N", n), ("speeds.N", ns)):
         if int(count) != count or count < 2:
             raise InputError(name, count, "an integer ≥ 2")
