@@ -33,7 +33,7 @@ from solver import OperatingPoint, solve_point  # noqa: E402
 from solver.stability import point_modes  # noqa: E402
 from wlbfmu.config import load_config  # noqa: E402
 from wlbfmu.executors import executor  # noqa: E402
-from wlbfmu.fmu.runtime import BearingRuntime, OperatingTable  # noqa: E402
+from wlbfmu.fmu.runtime import BearingRuntime, RuntimeTable  # noqa: E402
 from wlbfmu.fmu.table import build_table, save_table, table_nodes  # noqa: E402
 
 LOADS, SPEEDS = (500.0, 8000.0, 16), (10.0, 2000.0, 24)  # N, r/min: ``wlbfmu build``'s default
@@ -63,7 +63,7 @@ def main() -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         with executor(args.workers) as pool:
             save_table(build_table(bearing, *table_nodes(LOADS, SPEEDS), pool), path)
-    rt = BearingRuntime(OperatingTable.from_npz(path))
+    rt = BearingRuntime(RuntimeTable.from_npz(path))
     d = rt.table.meta["dynamics"]
     params = (d["m_j"], d["m_b"], d["k_s"], d["delta"], d["mu_c"])
     rows = []

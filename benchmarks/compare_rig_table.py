@@ -34,7 +34,7 @@ sys.path.insert(0, str(ROOT))
 
 from solver import FilmProblem, OperatingPoint, solve_point  # noqa: E402
 from solver.stability import point_modes  # noqa: E402
-from wlbfmu.fmu.runtime import BearingRuntime, OperatingTable  # noqa: E402
+from wlbfmu.fmu.runtime import BearingRuntime, RuntimeTable  # noqa: E402
 
 #: The rig programme's holds (examples/rig/make_log.py): specific pressure [MPa] × speed [r/min].
 PRESSURES_MPA = (0.2, 0.3)
@@ -72,7 +72,7 @@ def compare(table: tuple, idx: list[int], ref: list[dict], area: float) -> dict:
     """λ_max of the sub-table on speed nodes ``idx`` at every hold, against ``ref``."""
     loads, speeds, data, meta = table
     d = meta["dynamics"]
-    sub = OperatingTable(loads, speeds[idx], data[:, idx], meta)
+    sub = RuntimeTable(loads, speeds[idx], data[:, idx], meta)
     rt = BearingRuntime(sub)
     rows = []
     for r in ref:

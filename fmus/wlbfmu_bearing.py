@@ -32,7 +32,7 @@ from pythonfmu.enums import Fmi2Initial, Fmi2Status
 _BASE = __name__.removesuffix("_impl")
 rt = importlib.import_module(_BASE + "_runtime")
 iface = importlib.import_module(_BASE + "_interface")
-#: Operating tables read in this process: {(path, mtime): OperatingTable}; read-only once built,
+#: Operating tables read in this process: {(path, mtime): RuntimeTable}; read-only once built,
 #: so instances share them (an instantiation then costs no file read or slope computation).
 _TABLES: dict = {}
 
@@ -86,7 +86,7 @@ class WlbfmuBearing(Fmi2Slave):
         if table.is_file():  # read-only: at build time the resources folder is pythonfmu's temp copy
             key = (str(table.resolve()), table.stat().st_mtime_ns)
             if key not in _TABLES:
-                _TABLES[key] = rt.OperatingTable.from_npz(table)
+                _TABLES[key] = rt.RuntimeTable.from_npz(table)
             self._runtime = rt.BearingRuntime(_TABLES[key])
             d = self._runtime.table.meta["dynamics"]
             for name in iface.DYNAMICS:

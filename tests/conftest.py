@@ -125,9 +125,9 @@ def bearing_fmu(fmu_build):
 @pytest.fixture(scope="session")
 def bearing_fmu_reference(fmu_build):
     """The FMU run time's own outputs at W = 2500 N, n = 400 r/min with default parameters."""
-    from wlbfmu.fmu.runtime import BearingRuntime, OperatingTable
+    from wlbfmu.fmu.runtime import BearingRuntime, RuntimeTable
 
-    rt = BearingRuntime(OperatingTable.from_npz(fmu_build.fmu.parent / "table.npz"))
+    rt = BearingRuntime(RuntimeTable.from_npz(fmu_build.fmu.parent / "table.npz"))
     d = rt.table.meta["dynamics"]
     op = rt.prepare(2500.0, 400.0 * math.pi / 30, d["m_j"], d["m_b"], d["k_s"], d["delta"], d["mu_c"])
     return {"lambda_max": op.lambda_max, "eccentricity": op.state.values["eccentricity"]}

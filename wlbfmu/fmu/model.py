@@ -125,7 +125,7 @@ class Point:
 
 
 def analyse(table, load, speed, mj, mb, ks, delta, mu) -> Point:
-    """The operating point (W [N], ω [rad/s]) of ``table`` (an ``OperatingTable``) analysed.
+    """The operating point (W [N], ω [rad/s]) of ``table`` (a ``RuntimeTable``) analysed.
 
     Interpolates the steady state, assembles M, C, K with the table's bush coupling and solves the
     eigenproblem; masses [kg], k_s [N/m], damping ratio δ and μ_c [-] are the dynamics parameters.

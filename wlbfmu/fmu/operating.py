@@ -20,7 +20,7 @@ _numerics = importlib.import_module(__name__.rpartition("operating")[0] + "numer
 pchip_evaluate = _numerics.pchip_evaluate
 pchip_slopes = _numerics.pchip_slopes
 
-__all__ = ["FIELDS", "LOG_FIELDS", "OperatingState", "OperatingTable"]
+__all__ = ["FIELDS", "LOG_FIELDS", "OperatingState", "RuntimeTable"]
 
 #: Table fields, in the order of the table's last axis.
 FIELDS = (
@@ -41,8 +41,11 @@ class OperatingState:
     clamped: bool
 
 
-class OperatingTable:
+class RuntimeTable:
     """The (W, n) table of the steady solver, interpolated by PCHIP in (W, ln ω).
+
+    The FMU's run-time view of the table that :class:`wlbfmu.fmu.table.OperatingTable` builds and
+    saves (one name each: that one is built by the solver, this one is read without it).
 
     Parameters
     ----------
@@ -73,7 +76,7 @@ class OperatingTable:
         self._dload = pchip_slopes(self.loads, self._t)  # (nL, nS, F)
 
     @classmethod
-    def from_npz(cls, path) -> OperatingTable:
+    def from_npz(cls, path) -> RuntimeTable:
         """Read a table written by ``wlbfmu.fmu.table.save_table`` (no pickle)."""
         with np.load(path, allow_pickle=False) as z:
             meta = json.loads(str(z["meta"]))

@@ -42,7 +42,7 @@ _power = _numerics.power
 FIELDS = _operating.FIELDS
 LOG_FIELDS = _operating.LOG_FIELDS
 OperatingState = _operating.OperatingState
-OperatingTable = _operating.OperatingTable
+RuntimeTable = _operating.RuntimeTable
 ALGEBRAIC = _model.ALGEBRAIC
 COUPLINGS = _model.COUPLINGS
 Point = _model.Point
@@ -53,8 +53,21 @@ forcing = _model.forcing
 system_matrices = _model.system_matrices
 
 __all__ = [
-    "ALGEBRAIC", "COUPLINGS", "FIELDS", "BearingRuntime", "Excitation", "OperatingTable", "Point", "analyse",
-    "contact_block", "discretise", "eigen", "expm", "forcing", "pchip_evaluate", "pchip_slopes",
+    "ALGEBRAIC",
+    "COUPLINGS",
+    "FIELDS",
+    "BearingRuntime",
+    "Excitation",
+    "Point",
+    "RuntimeTable",
+    "analyse",
+    "contact_block",
+    "discretise",
+    "eigen",
+    "expm",
+    "forcing",
+    "pchip_evaluate",
+    "pchip_slopes",
     "system_matrices",
 ]
 
@@ -89,10 +102,10 @@ class BearingRuntime:
 
     Parameters
     ----------
-    table : OperatingTable
+    table : RuntimeTable
     """
 
-    def __init__(self, table: OperatingTable) -> None:
+    def __init__(self, table: RuntimeTable) -> None:
         self.table = table
         self.z = np.zeros(6)
         self._key = None
