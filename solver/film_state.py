@@ -62,10 +62,7 @@ class FilmState:
     # ---- integrals -------------------------------------------------------------------------
     def _integrate(self, field: np.ndarray) -> np.ndarray:
         """−∫ field · n dA over the bore, [ξ, κ] (the force of a pressure field on the journal)."""
-        g = self.problem.grid
-        w = field @ g.weights
-        scale = -self.problem.bearing.geometry.radius * (2.0 * math.pi / g.n_theta)
-        return scale * np.array([np.dot(w, g.cos), np.dot(w, g.sin)])
+        return self.problem.bore_force(field @ self.problem.grid.weights)
 
     @property
     def film_force(self) -> np.ndarray:

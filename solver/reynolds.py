@@ -161,7 +161,10 @@ class FilmProblem:
         """
         if not self.table.active:
             return np.zeros(2)
-        cols = self.contact_columns(h, 0 if dh is None else 1, dh)
+        return self.bore_force(self.contact_columns(h, 0 if dh is None else 1, dh))
+
+    def bore_force(self, cols: np.ndarray) -> np.ndarray:
+        """−∫ f · n dA over the bore, [ξ, κ] [N], from the axial integrals ∫ f dy of each θ column."""
         scale = -self.bearing.geometry.radius * (2.0 * math.pi / self.grid.n_theta)
         return scale * np.array([np.dot(cols, self.grid.cos), np.dot(cols, self.grid.sin)])
 
