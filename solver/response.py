@@ -19,7 +19,7 @@ as e^{λ_max t} without bound (docs/model.md §9). :func:`simulate` says so in `
 ``Response.bounded``; if the state overflows to non-finite values the march stops, the output is
 truncated to the last finite sample and ``success`` is False. No NaN is ever returned.
 
-(466 lines, over the 450 of one job per module: the two integrators, the discretisation they
+(467 lines, over the 450 of one job per module: the two integrators, the discretisation they
 share and the one result record are one contract, documented and tested together.)
 """
 
@@ -194,10 +194,8 @@ def run_rk4(A, b, z0, u, dt: float, every: int = 1):
 
     Parameters
     ----------
-    A : array_like (m, m)
-        State matrix [1/s].
-    b : array_like (m,)
-        Input vector.
+    A, b : array_like (m, m) and (m,)
+        ż = A z + b u: state matrix [1/s] and input vector (from :func:`state_space`).
     z0 : array_like (m,)
         Initial state.
     u : array_like (steps + 1,)
@@ -224,32 +222,32 @@ def run_rk4(A, b, z0, u, dt: float, every: int = 1):
 def run_exact_numpy(Phi, gamma0, gamma1, z0, u, every: int = 1):
     """Slow pure-NumPy twin of :func:`run_exact` (a Python loop; for tests on short runs)."""
     Phi, g0, g1, z0, u, every = _kernel_args(Phi, (gamma0, gamma1), z0, u, every, ("gamma0", "gamma1"))
-    rows = [z0.copy()]
-    z = z0.copy()
-    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is detected and reported
-        for k in range(u.size - 1):
-            z = Phi @ z + g0 * u[k] + g1 * (u[k + 1] - u[k])
-            if (k + 1) % every == 0:
-                if not np.all(np.isfinite(z)):
-                    return np.array(rows), False
-                rows.append(z)
-    return np.array(rows), True
+    return _march_numpy(lambda z, k: Phi @ z + g0 * u[k] + g1 * (u[k + 1] - u[k]), z0, u.size - 1, every)
 
 
 def run_rk4_numpy(A, b, z0, u, dt: float, every: int = 1):
     """Slow pure-NumPy twin of :func:`run_rk4` (a Python loop; for tests on short runs)."""
     A, b, z0, u, every = _kernel_args(A, (b,), z0, u, every, ("b",))
     h = check_finite("dt", dt, 0.0, 1e3, lo_open=True, unit="s")
+
+    def step(z, k):
+        um = 0.5 * (u[k] + u[k + 1])
+        k1 = A @ z + b * u[k]
+        k2 = A @ (z + 0.5 * h * k1) + b * um
+        k3 = A @ (z + 0.5 * h * k2) + b * um
+        k4 = A @ (z + h * k3) + b * u[k + 1]
+        return z + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+    return _march_numpy(step, z0, u.size - 1, every)
+
+
+def _march_numpy(step, z0, steps: int, every: int):
+    """The twins' march: z_{k+1} = step(z_k, k), every ``every``-th state kept while finite."""
     rows = [z0.copy()]
     z = z0.copy()
     with np.errstate(over="ignore", invalid="ignore"):  # an overflow is detected and reported
-        for k in range(u.size - 1):
-            um = 0.5 * (u[k] + u[k + 1])
-            k1 = A @ z + b * u[k]
-            k2 = A @ (z + 0.5 * h * k1) + b * um
-            k3 = A @ (z + 0.5 * h * k2) + b * um
-            k4 = A @ (z + h * k3) + b * u[k + 1]
-            z = z + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        for k in range(steps):
+            z = step(z, k)
             if (k + 1) % every == 0:
                 if not np.all(np.isfinite(z)):
                     return np.array(rows), False
