@@ -40,27 +40,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+# The floor slave, its build and the instantiate/free probe are the per-instance test's.
+from tests.test_fmu_instances import CYCLES, TRIVIAL, build_slave, cycles  # noqa: E402
+
 STOP_S, STEP_S = 10.0, 1e-3
 TARGET_FLOOR_RATIO, TARGET_FLOOR_RATIO_ALL = 2.0, 3.0
-CYCLES = 1000
-TRIVIAL = '''
-from pythonfmu import Fmi2Causality, Fmi2Slave, Real
-from pythonfmu.enums import Fmi2Initial
-
-
-class BenchTrivial(Fmi2Slave):
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.x = 0.0
-        self.y = 0.0
-        self.register_variable(Real("x", causality=Fmi2Causality.input))
-        self.register_variable(Real("y", causality=Fmi2Causality.output, initial=Fmi2Initial.exact))
-
-    def do_step(self, current_time, step_size):
-        self.y = 2.0 * self.x
-        return True
-'''
-
 #: The floor for recording every output: an identity FMU with the bearing's outputs (same names and
 #: types, from the variable table), so that fmpy's recorder has the same work.
 WIDE = '''
@@ -120,16 +104,6 @@ def _us_per_step(fmu: Path, inputs: dict, outputs: list[str], steps: int = 5000)
     return us
 
 
-def _instances(fmu: Path) -> dict:
-    """Per instantiate/free cycle: seconds, and Python memory kept [bytes] (a child process)."""
-    sys.path.insert(0, str(ROOT / "tests"))
-    from test_fmu_instances import CHILD
-
-    proc = subprocess.run([sys.executable, "-c", CHILD, str(fmu), str(CYCLES)], capture_output=True,
-                          text=True, check=True)
-    return json.loads(proc.stdout.strip().splitlines()[-1])
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmu", type=Path, help="reuse this built FMU (skips the table build)")
@@ -148,19 +122,11 @@ def main() -> None:
         build_s = time.perf_counter() - t
         fmu = tmp / "WlbfmuBearing.fmu"
         print(f"build (16 x 24 table, {args.workers} workers, incl. packing): {build_s:.1f} s")
-    script = tmp / "bench_trivial.py"
-    script.write_text(TRIVIAL)
-    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(tmp)],
-                   check=True, capture_output=True)
-    trivial = tmp / "BenchTrivial.fmu"
+    trivial = build_slave(TRIVIAL, "Trivial", tmp)
     from wlbfmu.fmu.interface import VARIABLES
 
-    wide_script = tmp / "bench_wide.py"
     wide_outputs = [(v.name, v.type) for v in VARIABLES if v.causality == "output"]
-    wide_script.write_text(WIDE.format(outputs=wide_outputs))
-    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(wide_script), "-d", str(tmp)],
-                   check=True, capture_output=True)
-    wide = tmp / "BenchWide.fmu"
+    wide = build_slave(WIDE.format(outputs=wide_outputs), "BenchWide", tmp)
 
     start = {"W": 2500.0, "n": 400.0, "excitation_on": True}
     _simulate(fmu, start, ["xi"])  # first runs: extraction and imports
@@ -198,7 +164,7 @@ def main() -> None:
                "lambda_max", "frequency", "eccentricity", "h_min", "contact_load", "k_c", "friction_torque"]
     us = _us_per_step(fmu, {"W": 2500.0, "n": 400.0}, outputs)
     trivial_us = _us_per_step(trivial, {"x": 1.0}, ["y"])
-    inst, trivial_inst = _instances(fmu), _instances(trivial)
+    inst, trivial_inst = cycles(fmu), cycles(trivial)
     met = "met" if ratio <= TARGET_FLOOR_RATIO else "NOT met"
     met_all = "met" if ratio_all <= TARGET_FLOOR_RATIO_ALL else "NOT met"
     print(f"simulate_fmu {STOP_S:g} s at {STEP_S * 1e3:g} ms, excitation on, median of {len(walls)}: "

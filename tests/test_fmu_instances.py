@@ -1,7 +1,7 @@
 """Per-instance cost of the bearing FMU: instantiate/free cycles keep no more than pythonfmu's own.
 
-The baseline is an identity pythonfmu FMU (one input, one output) built here and cycled the same
-way in the same kind of child process; Python allocations still held after 1000 cycles are
+The baseline is a trivial pythonfmu FMU (one input, one output, y = 2x) built here and cycled the
+same way in the same kind of child process; Python allocations still held after 1000 cycles are
 measured with ``tracemalloc`` (the FMU's Python runs in the host interpreter).
 """
 
@@ -10,21 +10,23 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 CYCLES = 1000
-#: Allowed excess over the identity FMU [bytes per cycle]: a cycle of either keeps pythonfmu's
+#: Allowed excess over the trivial FMU [bytes per cycle]: a cycle of either keeps pythonfmu's
 #: per-instantiation class object (≈ 2.5 kB measured for both); the bearing's own state must not
 #: add to it. The slave that pythonfmu recompiled at every instantiation kept 42 kB.
 EXCESS_PER_CYCLE = 1024
 
-IDENTITY = '''
+#: The floor: a pythonfmu slave that does nothing but y = 2x (also ``benchmarks/bench_fmu.py``'s).
+TRIVIAL = '''
 from pythonfmu import Fmi2Causality, Fmi2Slave, Real
 from pythonfmu.enums import Fmi2Initial
 
 
-class IdentityProbe(Fmi2Slave):
+class Trivial(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.x = 0.0
@@ -33,7 +35,7 @@ class IdentityProbe(Fmi2Slave):
         self.register_variable(Real("y", causality=Fmi2Causality.output, initial=Fmi2Initial.exact))
 
     def do_step(self, current_time, step_size):
-        self.y = self.x
+        self.y = 2.0 * self.x
         return True
 '''
 
@@ -65,7 +67,21 @@ print(json.dumps({"bytes_per_cycle": (tracemalloc.get_traced_memory()[0] - befor
 """
 
 
-def _cycles(fmu) -> dict:
+def build_slave(source: str, model: str, directory: Path) -> Path:
+    """``pythonfmu build`` of the slave script ``source`` (class ``model``) into ``directory``.
+
+    The script is written as ``<model lower case>.py``: FMUs loaded in one process need distinct
+    module names. Returns the path of ``<model>.fmu``.
+    """
+    script = directory / f"{model.lower()}.py"
+    script.write_text(source)
+    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(directory)],
+                   check=True, capture_output=True, cwd=directory)
+    return directory / f"{model}.fmu"
+
+
+def cycles(fmu) -> dict:
+    """Seconds and Python bytes kept per instantiate/free cycle of ``fmu`` (a child process)."""
     proc = subprocess.run([sys.executable, "-c", CHILD, str(fmu), str(CYCLES)], capture_output=True,
                           text=True, timeout=900, check=False)
     assert proc.returncode == 0, proc.stderr[-2000:]
@@ -73,14 +89,10 @@ def _cycles(fmu) -> dict:
 
 
 @pytest.fixture(scope="module")
-def identity_fmu(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("identity")
-    (tmp / "identity_probe.py").write_text(IDENTITY)
-    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(tmp / "identity_probe.py"),
-                    "-d", str(tmp)], check=True, capture_output=True, cwd=tmp)
-    return tmp / "IdentityProbe.fmu"
+def trivial_fmu(tmp_path_factory):
+    return build_slave(TRIVIAL, "Trivial", tmp_path_factory.mktemp("trivial"))
 
 
-def test_instantiate_free_cycles_keep_no_more_than_pythonfmu(bearing_fmu, identity_fmu):
-    ours, floor = _cycles(bearing_fmu), _cycles(identity_fmu)
+def test_instantiate_free_cycles_keep_no_more_than_pythonfmu(bearing_fmu, trivial_fmu):
+    ours, floor = cycles(bearing_fmu), cycles(trivial_fmu)
     assert ours["bytes_per_cycle"] <= floor["bytes_per_cycle"] + EXCESS_PER_CYCLE, (ours, floor)
