@@ -7,8 +7,8 @@ For each load, the shaft speed ramps 20 → 1000 r/min over the first half of th
 down over the second (log-spaced in time, as a start-up spends long at low speed). fmpy's
 ``simulate_fmu`` feeds the ramp as an input signal and records λ_max, the stability flag and the
 journal's vibration (displacement, velocity, acceleration along the load). The script writes one
-PNG with λ_max and the vibration against time, ``startup.csv``, and ``summary.json`` with the
-speeds where λ_max changes sign on the way up and on the way down.
+PNG with λ_max and the vibration against time (``wlbfmu.demo.plot_ramps``), ``startup.csv``, and
+``summary.json`` with the speeds where λ_max changes sign on the way up and on the way down.
 """
 
 from __future__ import annotations
@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 from fmpy import simulate_fmu
+
+from wlbfmu.demo import plot_ramps
 
 OUTPUTS = ["lambda_max", "stable", "xi", "v_xi", "a_xi", "eccentricity", "friction_torque", "out_of_range"]
 
@@ -61,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
         res = simulate_fmu(args.fmu, stop_time=args.time, step_size=args.step, output_interval=args.step,
                            input=signal, output=OUTPUTS, start_values={"mu_c": args.mu})
         speed = np.interp(res["time"], t, n)
-        results[load] = (res, speed)
+        results[load] = {"time": res["time"], "speed": speed, **{k: res[k] for k in OUTPUTS}}
         summary["loads"][str(load)] = {
             **crossings(res["time"], speed, res["lambda_max"]),
             "lambda_max_range": [float(res["lambda_max"].min()), float(res["lambda_max"].max())],
@@ -69,46 +71,17 @@ def main(argv: list[str] | None = None) -> int:
         }
     with (out / "startup.csv").open("w") as fh:
         fh.write("load_n,t_s,n_rpm," + ",".join(OUTPUTS) + "\n")
-        for load, (res, speed) in results.items():
-            for i in range(res.size):
-                fh.write(f"{load:g},{res['time'][i]:.6g},{speed[i]:.6g},"
+        for load, res in results.items():
+            for i in range(res["time"].size):
+                fh.write(f"{load:g},{res['time'][i]:.6g},{res['speed'][i]:.6g},"
                          + ",".join(f"{float(res[k][i]):.6g}" for k in OUTPUTS) + "\n")
-    _plot(results, out / "startup.png", args.mu)
+    plot_ramps(results, out / "startup.png", mu=args.mu)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     for load, s in summary["loads"].items():
         print(f"W = {float(load):g} N: stable above {s['stable_above_rpm']} r/min on the way up, "
               f"unstable again below {s['unstable_below_rpm']} r/min on the way down")
     print(f"wrote {out / 'startup.png'}, {out / 'startup.csv'}, {out / 'summary.json'}")
     return 0
-
-
-def _plot(results: dict, path: Path, mu: float) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axs = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
-    for load, (res, speed) in results.items():
-        line, = axs[0].plot(res["time"], speed, label=f"W = {load:g} N")
-        axs[1].plot(res["time"], res["lambda_max"], color=line.get_color())
-        axs[2].plot(res["time"], np.abs(res["v_xi"]) + 1e-12, color=line.get_color(), lw=0.5)
-        axs[3].plot(res["time"], np.abs(res["a_xi"]) + 1e-12, color=line.get_color(), lw=0.5)
-    axs[0].set_ylabel("speed n [r/min]")
-    axs[0].set_yscale("log")
-    axs[1].set_ylabel("λ_max [1/s]")
-    axs[1].set_yscale("symlog", linthresh=10.0)
-    axs[1].axhline(0, color="k", lw=0.6)
-    axs[2].set_ylabel("|v_ξ| [m/s]")
-    axs[2].set_yscale("log")
-    axs[3].set_ylabel("|a_ξ| [m/s²]")
-    axs[3].set_yscale("log")
-    axs[3].set_xlabel("t [s]")
-    axs[0].legend(fontsize=8)
-    axs[0].set_title(f"start-up and shut-down, μ_c = {mu:g} (λ_max > 0: friction-noise risk)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -56,9 +56,11 @@ def _response():
                            excitation=SimpleNamespace(rms=1e-7))
 
 
-def _ramps():
+def _ramps(accel: bool = False):
     t = np.linspace(0.0, 4.0, 100)
     res = {"time": t, "speed": 10 + 100 * t, "lambda_max": 50 - 30 * t, "v_xi": 1e-4 * np.sin(t)}
+    if accel:
+        res["a_xi"] = 1e-2 * np.cos(t)
     return {2500.0: res}
 
 
@@ -71,14 +73,15 @@ def _replay():
 
 def _plots(tmp: Path):
     from wlbfmu.canbridge.replay import write_plot
-    from wlbfmu.demo import _plot_ramps
+    from wlbfmu.demo import plot_ramps
     from wlbfmu.response import plot_response
     from wlbfmu.sweep import plot_map, plot_speed_sweep
 
     yield "map", lambda: plot_map(_map(), tmp)
     yield "speed sweep", lambda: [plot_speed_sweep(_scans(), tmp / "sweep.png")]
     yield "response", lambda: [plot_response(_response(), tmp / "response.png")]
-    yield "demo ramps", lambda: [_plot_ramps(_ramps(), tmp / "startup.png")]
+    yield "demo ramps", lambda: [plot_ramps(_ramps(), tmp / "startup.png")]
+    yield "ramps with acceleration", lambda: [plot_ramps(_ramps(accel=True), tmp / "startup_a.png", mu=0.2)]
     yield "replay", lambda: [write_plot(_replay(), tmp / "replay.png", "rig log")]
 
 

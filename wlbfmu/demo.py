@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["DEMO_LOADS", "RIG_TABLE", "TABLE1", "DemoTable", "rig_files", "run_demo"]
+__all__ = ["DEMO_LOADS", "RIG_TABLE", "TABLE1", "DemoTable", "plot_ramps", "rig_files", "run_demo"]
 
 DEMO_LOADS = (2025.0, 4050.0, 6000.0)
 RAMP_RPM = (20.0, 1000.0)
@@ -125,26 +125,51 @@ def _crossing_up(res: dict) -> float | None:
     return float(n[i[0] + 1]) if i.size else None
 
 
-def _plot_ramps(runs: dict[float, dict], path: Path) -> Path:
+def plot_ramps(runs: dict[float, Any], path: str | Path, mu: float | None = None) -> Path:
+    """Speed, λ_max and the journal vibration of start-up and shut-down ramps against time.
+
+    Parameters
+    ----------
+    runs : dict
+        Load W [N] → a mapping with arrays ``time`` [s], ``speed`` [r/min], ``lambda_max`` [1/s]
+        and ``v_xi`` [m/s]; when every run also has ``a_xi`` [m/s²], a fourth panel shows it.
+    path : str or Path
+        PNG to write.
+    mu : float, optional
+        μ_c of the runs, named in the title.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(8, 7.5))
-    axs = fig.subplots(3, 1, sharex=True)
+    vibration = [("v_xi", "|v_ξ| [m/s]")]
+    if runs and all("a_xi" in res for res in runs.values()):
+        vibration.append(("a_xi", "|a_ξ| [m/s²]"))
+    fig = Figure(figsize=(8, 6.0 + 1.5 * len(vibration)))
+    axs = fig.subplots(2 + len(vibration), 1, sharex=True)
     for load, res in runs.items():
         line, = axs[0].plot(res["time"], res["speed"], label=f"W = {load:g} N")
         axs[1].plot(res["time"], res["lambda_max"], color=line.get_color())
-        axs[2].plot(res["time"], np.abs(res["v_xi"]) + 1e-12, color=line.get_color(), lw=0.5)
+        for ax, (key, _) in zip(axs[2:], vibration, strict=True):
+            # + 1e-12 m/s (m/s²): the log axis takes the zero of a still journal
+            ax.plot(res["time"], np.abs(res[key]) + 1e-12, color=line.get_color(), lw=0.5)
     axs[0].set_ylabel("speed n [r/min]")
     axs[0].set_yscale("log")
     axs[1].set_ylabel("λ_max [1/s]")
     axs[1].set_yscale("symlog", linthresh=10.0)
     axs[1].axhline(0, color="k", lw=0.6)
-    axs[2].set_ylabel("|v_ξ| [m/s]")
-    axs[2].set_yscale("log")
-    axs[2].set_xlabel("t [s]")
+    for ax, (_, label) in zip(axs[2:], vibration, strict=True):
+        ax.set_ylabel(label)
+        ax.set_yscale("log")
+    axs[-1].set_xlabel("t [s]")
     axs[0].legend(fontsize=8)
-    axs[0].set_title("start-up and shut-down (λ_max > 0: friction-noise risk)", fontsize=10)
+    friction = "" if mu is None else f", μ_c = {mu:g}"
+    axs[0].set_title(f"start-up and shut-down{friction} (λ_max > 0: friction-noise risk)", fontsize=10)
     fig.tight_layout()
+    path = Path(path)
     fig.savefig(path, dpi=110)
     return path
 
@@ -210,7 +235,7 @@ def run_demo(out: str | Path = "wlbfmu-demo", workers: int = 2, quick: bool = Fa
     loads_text = ", ".join(f"{w:g}" for w in DEMO_LOADS)
     say(f"3/5 start-up and shut-down ramps 20 -> 1000 -> 20 r/min at {loads_text} N through {table1.name}")
     runs = {w: _ramp_run(table1, w, 4.0 if quick else 20.0, 0.01) for w in DEMO_LOADS}
-    ramp_png = _plot_ramps(runs, out / "startup.png")
+    ramp_png = plot_ramps(runs, out / "startup.png")
     summary["startup"] = {f"{w:g}": {"stable_above_rpm": _crossing_up(r),
                                      "lambda_max_range": [float(r["lambda_max"].min()),
                                                           float(r["lambda_max"].max())]}
