@@ -29,8 +29,44 @@ module              owns
 ==================  =========================================================================
 """
 
-# Names load on first use (PEP 562): ``import solver.errors`` (the error tree, used by the CAN
-# command line) must not pay for scipy, numba and the film kernels.
+
+
+def lazy_exports(package: str, table: dict[str, str], namespace: dict):
+    """PEP 562 ``__getattr__`` and ``__dir__`` of a package whose names load on first use.
+
+    Parameters
+    ----------
+    package : str
+        The package's ``__name__``.
+    table : dict
+        Exported name → submodule (relative to ``package``) that defines it.
+    namespace : dict
+        The package's ``globals()``: a loaded name is stored there, so it loads once.
+
+    Returns
+    -------
+    (callable, callable)
+        The module-level ``__getattr__`` and ``__dir__`` (``wlbfmu`` uses them too).
+    """
+
+    def load(name: str):
+        module = table.get(name)
+        if module is None:
+            raise AttributeError(f"module {package!r} has no attribute {name!r}")
+        import importlib
+
+        value = getattr(importlib.import_module(f".{module}", package), name)
+        namespace[name] = value
+        return value
+
+    def names() -> list[str]:
+        return sorted([*namespace, *table])
+
+    return load, names
+
+
+# Names load on first use: ``import solver.errors`` (the error tree, used by the CAN command line)
+# must not pay for scipy, numba and the film kernels.
 _LAZY = {
     "film_coefficients": "coefficients",
     **dict.fromkeys(("AsperityModel", "asperity_load", "asperity_stiffness", "build_contact_table"),
@@ -45,22 +81,7 @@ _LAZY = {
     **dict.fromkeys(("Coefficients", "Equilibrium", "FilmSolution", "PointResult"), "results"),
     **dict.fromkeys(("FilmProblem", "solve_film"), "reynolds"),
 }
-
-
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'solver' has no attribute {name!r}")
-    import importlib
-
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_LAZY])
-
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
 
 __all__ = [
     "AsperityModel", "Bearing", "BearingError", "Bush", "Coefficients", "ContactModel",

@@ -40,6 +40,8 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
+from solver import lazy_exports
+
 # Names load on first use (PEP 562), so the command line starts without the numerical core.
 _LAZY = {
     **dict.fromkeys(("config_keys", "config_to_dict", "load_config", "presets"), "config"),
@@ -49,19 +51,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'wlbfmu' has no attribute {name!r}")
-    import importlib
-
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_LAZY])
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY, globals())
 
 
 try:
