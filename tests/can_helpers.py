@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+import importlib.util
 from pathlib import Path
 
 import can
@@ -11,8 +13,18 @@ ROOT = Path(__file__).resolve().parents[1]
 RIG = ROOT / "examples" / "rig"
 DBC = RIG / "rig.dbc"
 BLF = RIG / "rig_log.blf"
+MAKE_LOG = RIG / "make_log.py"
 #: Load from the commanded force, speed from the shaft encoder (the rig DBC's messages 0x101/0x102).
 MAPS = ["W=BearingLoad.LoadCmd", "n=ShaftSpeed.Speed"]
+
+
+@functools.cache
+def rig_make_log():
+    """``examples/rig/make_log.py`` as a module (its programme, ``EPOCH``, ``DURATION_S``, ...)."""
+    spec = importlib.util.spec_from_file_location("rig_make_log", MAKE_LOG)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 def rig_db():

@@ -9,12 +9,10 @@ unstable everywhere: tests/test_findings.py).
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import threading
 import time
-from pathlib import Path
 
 import can
 import cantools
@@ -29,25 +27,15 @@ from wlbfmu.cli import main
 from wlbfmu.errors import MappingError
 from wlbfmu.fmu.runner import OUTPUTS, FmuRunner, output_index
 
-ROOT = Path(__file__).resolve().parents[1]
-RIG = ROOT / "examples" / "rig"
-DBC = RIG / "rig.dbc"
-BLF = RIG / "rig_log.blf"
-MAPS = ["W=BearingLoad.LoadCmd", "n=ShaftSpeed.Speed"]
+from .can_helpers import BLF, DBC, MAPS, rig_make_log
+
 #: Steps can shift by one when a format stores timestamps more coarsely (TRC/CSV: µs).
 ONE_STEP = ReplaySettings().step + 1e-9
 #: Exit status of a run with intervals not watched (wlbfmu.cli._can).
 EXIT_NOT_WATCHED = 4
 
 
-def _make_log():
-    spec = importlib.util.spec_from_file_location("rig_make_log_cb", RIG / "make_log.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-ml = _make_log()
+ml = rig_make_log()
 
 
 @pytest.fixture(scope="module")

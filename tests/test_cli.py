@@ -282,15 +282,12 @@ def test_simulate_bad_time_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[
 def test_demo_quick_writes_the_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """`wlbfmu demo --quick`: two coarse FMUs (Table 1 and rig), short ramps through the Table 1
     FMU, the rig log through the rig FMU, report and summary."""
-    import importlib.util
-
     from wlbfmu.canbridge.replay import ReplaySettings
     from wlbfmu.fmu.runner import FmuRunner
 
-    make_log = ROOT / "examples" / "rig" / "make_log.py"
-    spec = importlib.util.spec_from_file_location("rig_make_log_demo", make_log)
-    ml = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(ml)
+    from .can_helpers import rig_make_log
+
+    ml = rig_make_log()
 
     assert main(["demo", "--quick", "--out", str(tmp_path), "--json"]) == 0
     s = json.loads(capsys.readouterr().out)

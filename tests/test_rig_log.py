@@ -10,7 +10,6 @@ so BLF = EPOCH + ASC-relative everywhere and ASC-absolute = BLF where the local 
 
 from __future__ import annotations
 
-import importlib.util
 import subprocess
 import sys
 import time
@@ -22,10 +21,8 @@ import cantools
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-RIG = ROOT / "examples" / "rig"
-DBC = RIG / "rig.dbc"
-BLF = RIG / "rig_log.blf"
+from .can_helpers import BLF, DBC, MAKE_LOG, rig_make_log
+
 ASC_NAME = "rig_log.asc"  # not committed (2.2 MB, over the 2 MB limit): generated per session
 
 SPEED_SIGMAS = 5.0  # decoded speed within this many σ of the programme in the holds
@@ -41,14 +38,7 @@ TEMP_RANGE_C = (19.0, 22.0)  # ~20 °C plus a slow drift, in 0.5 °C LSBs
 PRESSURE_RANGE_MPA = (0.19, 0.31)  # 0.2–0.3 MPa with 5σ (0.01 MPa) of noise
 
 
-def _load_make_log():
-    spec = importlib.util.spec_from_file_location("rig_make_log", RIG / "make_log.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-ml = _load_make_log()
+ml = rig_make_log()
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +55,7 @@ def blf_frames():
 def generated(tmp_path_factory) -> Path:
     """A fresh run of make_log.py (its .blf is compared with the committed one; its .asc is used)."""
     out = tmp_path_factory.mktemp("rig_log")
-    proc = subprocess.run([sys.executable, str(RIG / "make_log.py"), "--out", str(out)],
+    proc = subprocess.run([sys.executable, str(MAKE_LOG), "--out", str(out)],
                           capture_output=True, text=True, timeout=120, check=False)
     assert proc.returncode == 0, proc.stderr
     return out
