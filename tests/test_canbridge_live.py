@@ -21,15 +21,21 @@ from .can_helpers import DBC, MAPS, ROOT
 GROUP_IN, GROUP_OUT, PORT = "239.74.163.21", "239.74.163.22", 43213
 FRAMES = 150  # per message, at 100 Hz: 1.5 s of rig data
 
+#: Rig frames from a second process onto a udp_multicast group. argv: group, port ("default":
+#: python-can's, as the CLI uses), seconds to wait before the first frame, then SPEED:COUNT pairs:
+#: COUNT ShaftSpeed + BearingLoad (5 kN) frame pairs at SPEED [r/min], one pair every 10 ms.
 SENDER = textwrap.dedent(f"""
     import sys, time
     import can, cantools
     db = cantools.database.load_file({str(DBC)!r})
-    bus = can.Bus(interface="udp_multicast", channel=sys.argv[1], port={PORT})
-    time.sleep(0.5)  # the monitor is in its receive loop already; the group is joined
-    for k in range({FRAMES}):
+    group, port, wait = sys.argv[1], sys.argv[2], float(sys.argv[3])
+    ports = {{}} if port == "default" else {{"port": int(port)}}
+    bus = can.Bus(interface="udp_multicast", channel=group, **ports)
+    time.sleep(wait)
+    speeds = [float(s) for pair in sys.argv[4:] for s, n in [pair.split(":")] for _ in range(int(n))]
+    for speed in speeds:
         t = time.time()
-        for name, values in (("ShaftSpeed", {{"Speed": 120.0, "Direction": 0}}),
+        for name, values in (("ShaftSpeed", {{"Speed": speed, "Direction": 0}}),
                              ("BearingLoad", {{"LoadingPressure": 0.2, "LoadCmd": 5000}})):
             m = db.get_message_by_name(name)
             bus.send(can.Message(timestamp=t, arbitration_id=m.frame_id, data=m.encode(values),
@@ -54,7 +60,9 @@ def _monitor_from_a_second_process(fmu, publish_group):
 
     def start_sender(_rep):
         if "sender" not in box:
-            box["sender"] = subprocess.Popen([sys.executable, "-c", SENDER, GROUP_IN], cwd=ROOT)
+            # 0.5 s: the monitor is in its receive loop already; the group is joined
+            box["sender"] = subprocess.Popen([sys.executable, "-c", SENDER, GROUP_IN, str(PORT), "0.5",
+                                              f"120:{FRAMES}"], cwd=ROOT)
 
     try:
         result = monitor_bus(listen, DBC, fmu, MAPS, publish=out, duration=6.0, status=start_sender)
@@ -100,21 +108,8 @@ def test_a_silent_bus_is_warned_about(bearing_fmu, caplog):
 
 #: The CLI's udp_multicast uses python-can's default port; a group of this test's own.
 LIVE_GROUP = "239.74.163.31"
-LIVE_SENDER = textwrap.dedent(f"""
-    import sys, time
-    import can, cantools
-    db = cantools.database.load_file({str(DBC)!r})
-    bus = can.Bus(interface="udp_multicast", channel=sys.argv[1])
-    for k in range(300):  # 3 s at 100 Hz: 40 r/min (unstable at 5 kN), then 150 r/min (stable)
-        t = time.time()
-        for name, values in (("ShaftSpeed", {{"Speed": 40.0 if k < 150 else 150.0, "Direction": 0}}),
-                             ("BearingLoad", {{"LoadingPressure": 0.2, "LoadCmd": 5000}})):
-            m = db.get_message_by_name(name)
-            bus.send(can.Message(timestamp=t, arbitration_id=m.frame_id, data=m.encode(values),
-                                 is_extended_id=False))
-        time.sleep(0.01)
-    bus.shutdown()
-""")
+#: 3 s at 100 Hz: 40 r/min (unstable at 5 kN), then 150 r/min (stable).
+LIVE_PROFILE = ("40:150", "150:150")
 
 
 def test_monitor_shows_status_lines_while_it_runs(bearing_fmu):
@@ -142,7 +137,8 @@ def test_monitor_shows_status_lines_while_it_runs(bearing_fmu):
     reader.start()
     try:
         assert first.wait(120), lines  # the monitor is listening
-        sender = subprocess.run([sys.executable, "-c", LIVE_SENDER, LIVE_GROUP], cwd=ROOT, timeout=60)
+        sender = subprocess.run([sys.executable, "-c", SENDER, LIVE_GROUP, "default", "0", *LIVE_PROFILE],
+                                cwd=ROOT, timeout=60)
         assert sender.returncode == 0
         out, _ = mon.communicate(timeout=60)
     finally:
