@@ -31,10 +31,8 @@ from __future__ import annotations
 import argparse
 import functools
 import json
-import os
 import platform
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -48,14 +46,9 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from solver import Bearing, OperatingPoint, PointResult
 
-#: Thread-count variables pinned to 1 before NumPy, SciPy or numba are imported.
-THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
-for _var in THREAD_VARS:
-    os.environ[_var] = "1"
-
-ROOT = Path(__file__).resolve().parents[1]
 # Benchmark this checkout, also when the installed copy is another one.
-sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from benchmarks._harness import ROOT, THREAD_VARS, fresh_run  # pins the threads to 1
 
 LOAD_N = 2500.0
 SPEED_RPM = 400.0
@@ -101,18 +94,7 @@ class ColdRun:
 
 def cold_run(cache_dir: str | None = None) -> ColdRun:
     """Solve the point once in a new interpreter (``cache_dir``: ``NUMBA_CACHE_DIR``)."""
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH", "")) if p)
-    if cache_dir is None:
-        env.pop("NUMBA_CACHE_DIR", None)
-    else:
-        env["NUMBA_CACHE_DIR"] = cache_dir
-    code = COLD_SCRIPT.format(load=LOAD_N, speed=SPEED_RPM)
-    t0 = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=ROOT, capture_output=True,
-                         text=True, check=True)
-    process_s = time.perf_counter() - t0
-    d = json.loads(out.stdout.strip().splitlines()[-1])
+    d, process_s = fresh_run(COLD_SCRIPT.format(load=LOAD_N, speed=SPEED_RPM), cache_dir)
     return ColdRun(first_call_s=d["first_call_s"], import_s=d["import_s"], process_s=process_s,
                    cache_hits=d["cache_hits"], cache_misses=d["cache_misses"], success=d["success"])
 

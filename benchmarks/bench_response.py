@@ -29,25 +29,19 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import platform
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-#: Thread-count variables pinned to 1 before NumPy, SciPy or numba are imported.
-THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
-for _var in THREAD_VARS:
-    os.environ[_var] = "1"
-
-ROOT = Path(__file__).resolve().parents[1]
 # Benchmark this checkout, also when the installed copy is another one.
-sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from benchmarks._harness import fresh_run  # pins the threads to 1: before NumPy
 
-import numpy as np  # noqa: E402  (after the thread pinning above)
+# isort: split
+import numpy as np
 
 TARGET_S = 0.5
 DT = 1e-6  # s, the paper's step (docs/model.md §9)
@@ -62,7 +56,6 @@ KC_T3 = 0.481e9
 #: Runs in a fresh interpreter: import, one exact simulate call (one JSON line).
 COLD_SCRIPT = """
 import json, sys, time
-sys.path.insert(0, {root!r})
 sys.argv = ["bench"]
 t0 = time.perf_counter()
 from benchmarks.bench_response import problem
@@ -93,15 +86,7 @@ def problem():
 
 def cold_run(cache_dir: str | None) -> dict:
     """First exact simulate call in a new interpreter (``cache_dir``: ``NUMBA_CACHE_DIR``)."""
-    env = dict(os.environ)
-    if cache_dir is None:
-        env.pop("NUMBA_CACHE_DIR", None)
-    else:
-        env["NUMBA_CACHE_DIR"] = cache_dir
-    code = COLD_SCRIPT.format(root=str(ROOT), dt=DT, every=EVERY)
-    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=ROOT, capture_output=True,
-                         text=True, check=True)
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return fresh_run(COLD_SCRIPT.format(dt=DT, every=EVERY), cache_dir)[0]
 
 
 def timed(fn, repeat: int) -> tuple[list[float], object]:
