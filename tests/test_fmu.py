@@ -218,13 +218,19 @@ def _run(slave: Slave, steps, t0=0.0):
     return t, np.array(out)
 
 
-def test_variable_step_sizes_follow_the_exact_discretisation(slave):
-    """8 × 1 ms or 32 × 0.25 ms (off the 0.1 ms q grid: split at its samples) agree."""
+def _two_runs_from_the_start(slave: Slave, first, second):
+    """Outputs of the steps ``first`` from the start, then of ``second`` after ``fmi2Reset``."""
     slave.start()
-    _, a = _run(slave, [1e-3] * 8)
+    _, a = _run(slave, first)
     slave.fmu.reset()
     slave.start()
-    _, b = _run(slave, [0.25e-3] * 32)
+    _, b = _run(slave, second)
+    return a, b
+
+
+def test_variable_step_sizes_follow_the_exact_discretisation(slave):
+    """8 × 1 ms or 32 × 0.25 ms (off the 0.1 ms q grid: split at its samples) agree."""
+    a, b = _two_runs_from_the_start(slave, [1e-3] * 8, [0.25e-3] * 32)
     scale = np.abs(a).max(axis=0)  # per output: the pieces are exact, so only round-off differs
     np.testing.assert_allclose(b[3::4] / scale, a / scale, rtol=0, atol=STEP_SPLIT_TOL)
 
@@ -245,11 +251,7 @@ def test_state_rollback_reproduces_the_trajectory(slave):
 
 
 def test_reset_restarts_from_the_equilibrium(slave):
-    slave.start()
-    _, first = _run(slave, [1e-3] * 5)
-    slave.fmu.reset()
-    slave.start()
-    _, again = _run(slave, [1e-3] * 5)
+    first, again = _two_runs_from_the_start(slave, [1e-3] * 5, [1e-3] * 5)
     np.testing.assert_array_equal(again, first)
 
 
