@@ -5,14 +5,16 @@ reason in the field's comment. Nothing in the numerics uses a buried constant in
 
 The defaults are the paper's simulation bearing (the paper's Table 1); the product layer
 (``wlbfmu.config``) builds these objects from presets, TOML files and ``KEY=VALUE`` overrides.
-Each field carries its unit in its metadata (:data:`UNIT`).
+Each field carries its unit in its metadata (:data:`UNIT`), and, where it is fixed, its valid range
+(:data:`RANGE`), checked on construction. A range that depends on another field (the clearance on
+the radius, the groove width on the count, ...) is checked in the class's ``__post_init__``.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
-from typing import Any
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, ClassVar
 
 from .constants import FRICTION_RANGE, LOAD_RANGE_N, RAD_S_PER_RPM, SPEED_CHECK_RPM, SPEED_RANGE_RAD_S
 from .errors import InputError, check_finite
@@ -24,7 +26,7 @@ DEFORMATION_MODELS = ("rigid", "winkler", "ifm")
 BUSH_COUPLINGS = ("eq31", "eq30", "passive")
 
 __all__ = [
-    "BUSH_COUPLINGS", "DEFORMATION_MODELS", "UNIT", "Bearing", "Bush", "ContactModel", "Dynamics",
+    "BUSH_COUPLINGS", "DEFORMATION_MODELS", "RANGE", "UNIT", "Bearing", "Bush", "ContactModel", "Dynamics",
     "FilmModel", "Geometry", "Grid", "Grooves", "Journal", "Lubricant", "OperatingPoint", "Regime",
     "Surface", "Tolerances",
 ]
@@ -33,11 +35,34 @@ __all__ = [
 #: (``"m"``, ``"Pa"``, ``"rad"`` ...), ``"-"`` dimensionless, ``""`` for text and switches. The
 #: configuration (``wlbfmu config``) lists it, showing radian fields in degrees.
 UNIT = "unit"
+#: Where a field keeps its fixed valid range, when it has one: ``metadata[RANGE]`` is
+#: ``(lo, hi, lo_open, hi_open, unit shown in the error message)``; ``int`` fields take integers
+#: only.
+RANGE = "range"
 
 
-def _field(default: object, unit: str) -> Any:
-    """A field with its default and its unit (in the field's metadata under :data:`UNIT`)."""
-    return field(default=default, metadata={UNIT: unit})
+def _field(default: object, unit: str, valid: tuple[float, float] | None = None, *,
+           lo_open: bool = False, hi_open: bool = False, shown: str | None = None) -> Any:
+    """A field with its default, its unit and its fixed valid range.
+
+    Parameters
+    ----------
+    default : object
+        Default value.
+    unit : str
+        Unit (metadata :data:`UNIT`).
+    valid : (float, float), optional
+        Inclusive bounds ``(lo, hi)`` of a finite value (``lo`` exclusive when ``lo_open``,
+        ``hi`` when ``hi_open``), checked on construction (:class:`_Section`; metadata
+        :data:`RANGE`). None: no fixed range.
+    shown : str, optional
+        The unit as the error message writes it (default ``unit``, nothing for ``"-"``).
+    """
+    metadata: dict[str, object] = {UNIT: unit}
+    if valid is not None:
+        shown = ("" if unit == "-" else unit) if shown is None else shown
+        metadata[RANGE] = (*valid, lo_open, hi_open, shown)
+    return field(default=default, metadata=metadata)
 
 
 def _check_int(name: str, value: object, lo: int, hi: int) -> None:
@@ -45,8 +70,37 @@ def _check_int(name: str, value: object, lo: int, hi: int) -> None:
         raise InputError(name, value, f"an integer in [{lo}, {hi}]")
 
 
+class _Section:
+    """Base of the configuration sections: construction checks every fixed range (:data:`RANGE`).
+
+    A subclass names its section, the prefix of its fields in error messages
+    (``class Grid(_Section, section="grid")``); one with rules across fields (a range that
+    depends on another field) checks them in its ``__post_init__`` after ``super().__post_init__()``.
+    """
+
+    _section: ClassVar[str]
+
+    def __init_subclass__(cls, *, section: str, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        cls._section = section
+
+    def __post_init__(self) -> None:
+        for f in fields(self):  # type: ignore[arg-type]  # (every subclass is a dataclass)
+            if RANGE not in f.metadata:
+                continue
+            lo, hi, lo_open, hi_open, shown = f.metadata[RANGE]
+            name, value = f"{self._section}.{f.name}", getattr(self, f.name)
+            if f.type in ("int", int):
+                _check_int(name, value, lo, hi)
+                continue
+            x = check_finite(name, value, lo, hi, lo_open=lo_open, unit=shown)
+            if hi_open and x >= hi:  # check_finite's bounds are inclusive: the open end here
+                left, unit = "(" if lo_open else "[", f" {shown}" if shown else ""
+                raise InputError(name, value, f"a number in {left}{lo:g}, {hi:g}){unit}")
+
+
 @dataclass(frozen=True)
-class Geometry:
+class Geometry(_Section, section="geometry"):
     """Bore geometry.
 
     Parameters
@@ -59,19 +113,18 @@ class Geometry:
         Radial clearance C [m].
     """
 
-    radius: float = _field(45e-3, "m")
-    length: float = _field(90e-3, "m")
-    clearance: float = _field(0.1e-3, "m")
+    radius: float = _field(45e-3, "m", (0.0, 10.0), lo_open=True)
+    length: float = _field(90e-3, "m", (0.0, 10.0), lo_open=True)
+    clearance: float = _field(0.1e-3, "m")  # below 0.1 R: checked in __post_init__
 
     def __post_init__(self) -> None:
-        check_finite("geometry.radius", self.radius, 0.0, 10.0, lo_open=True, unit="m")
-        check_finite("geometry.length", self.length, 0.0, 10.0, lo_open=True, unit="m")
+        super().__post_init__()
         check_finite("geometry.clearance", self.clearance, 0.0, 0.1 * self.radius,
                      lo_open=True, unit="m")
 
 
 @dataclass(frozen=True)
-class Grooves:
+class Grooves(_Section, section="grooves"):
     """Straight axial grooves with a semi-elliptical bottom (docs/model.md §3, Eq. 24–29).
 
     Parameters
@@ -87,14 +140,13 @@ class Grooves:
         rotation [rad]. ``None`` puts a land centre on the load line: offset = π / count.
     """
 
-    count: int = _field(8, "-")
-    depth: float = _field(2.0e-3, "m")
-    width: float = _field(math.radians(10.5), "rad")
-    offset: float | None = _field(None, "rad")
+    count: int = _field(8, "-", (0, 64))
+    depth: float = _field(2.0e-3, "m", (0.0, 0.1))
+    width: float = _field(math.radians(10.5), "rad")  # below the pitch: checked in __post_init__
+    offset: float | None = _field(None, "rad")  # may be None: checked in __post_init__
 
     def __post_init__(self) -> None:
-        _check_int("grooves.count", self.count, 0, 64)
-        check_finite("grooves.depth", self.depth, 0.0, 0.1, unit="m")
+        super().__post_init__()
         limit = 2 * math.pi / self.count if self.count else math.pi
         check_finite("grooves.width", self.width, 0.0, limit, lo_open=self.count > 0,
                      unit="rad (less than the groove pitch)")
@@ -112,7 +164,7 @@ class Grooves:
 
 
 @dataclass(frozen=True)
-class Surface:
+class Surface(_Section, section="surface"):
     """Composite roughness and asperity population (Greenwood–Williamson, Gaussian summits).
 
     Parameters
@@ -129,16 +181,10 @@ class Surface:
         middle of the 0.03–0.05 range of docs/model.md §6 (Greenwood–Williamson 1966).
     """
 
-    roughness: float = _field(1.0e-6, "m")
-    summit_std_ratio: float = _field(1.0, "-")
-    asperity_radius: float = _field(20e-6, "m")
-    asperity_density: float = _field(2.0e9, "1/m²")
-
-    def __post_init__(self) -> None:
-        check_finite("surface.roughness", self.roughness, 0.0, 1e-3, unit="m")
-        check_finite("surface.summit_std_ratio", self.summit_std_ratio, 0.0, 10.0, lo_open=True)
-        check_finite("surface.asperity_radius", self.asperity_radius, 0.0, 1.0, lo_open=True, unit="m")
-        check_finite("surface.asperity_density", self.asperity_density, 0.0, 1e16, unit="1/m^2")
+    roughness: float = _field(1.0e-6, "m", (0.0, 1e-3))
+    summit_std_ratio: float = _field(1.0, "-", (0.0, 10.0), lo_open=True)
+    asperity_radius: float = _field(20e-6, "m", (0.0, 1.0), lo_open=True)
+    asperity_density: float = _field(2.0e9, "1/m²", (0.0, 1e16), shown="1/m^2")
 
     @property
     def smooth(self) -> bool:
@@ -147,7 +193,7 @@ class Surface:
 
 
 @dataclass(frozen=True)
-class Bush:
+class Bush(_Section, section="bush"):
     """Bush (bearing liner) material and deformation model.
 
     Parameters
@@ -167,19 +213,14 @@ class Bush:
         ``"rigid"``.
     """
 
-    modulus: float = _field(2.32e9, "Pa")
-    poisson: float = _field(0.27, "-")
-    thickness: float = _field(3e-3, "m")
-    hardness: float = _field(0.12e9, "Pa")
+    modulus: float = _field(2.32e9, "Pa", (0.0, 1e13), lo_open=True)
+    poisson: float = _field(0.27, "-", (0.0, 0.5), hi_open=True)
+    thickness: float = _field(3e-3, "m", (0.0, 1.0), lo_open=True)
+    hardness: float = _field(0.12e9, "Pa", (0.0, 1e12), lo_open=True)
     deformation: str = _field("winkler", "")
 
     def __post_init__(self) -> None:
-        check_finite("bush.modulus", self.modulus, 0.0, 1e13, lo_open=True, unit="Pa")
-        check_finite("bush.poisson", self.poisson, 0.0, 0.5, unit="")
-        if self.poisson >= 0.5:
-            raise InputError("bush.poisson", self.poisson, "a number in [0, 0.5)")
-        check_finite("bush.thickness", self.thickness, 0.0, 1.0, lo_open=True, unit="m")
-        check_finite("bush.hardness", self.hardness, 0.0, 1e12, lo_open=True, unit="Pa")
+        super().__post_init__()
         if self.deformation not in DEFORMATION_MODELS:
             raise InputError("bush.deformation", self.deformation,
                              " or ".join(repr(m) for m in DEFORMATION_MODELS))
@@ -197,19 +238,15 @@ class Bush:
 
 
 @dataclass(frozen=True)
-class Journal:
+class Journal(_Section, section="journal"):
     """**[A]** Journal (shaft) material, not given in the paper: steel."""
 
-    modulus: float = _field(210e9, "Pa")
-    poisson: float = _field(0.3, "-")
-
-    def __post_init__(self) -> None:
-        check_finite("journal.modulus", self.modulus, 0.0, 1e13, lo_open=True, unit="Pa")
-        check_finite("journal.poisson", self.poisson, 0.0, 0.499, unit="")
+    modulus: float = _field(210e9, "Pa", (0.0, 1e13), lo_open=True)
+    poisson: float = _field(0.3, "-", (0.0, 0.499))
 
 
 @dataclass(frozen=True)
-class Lubricant:
+class Lubricant(_Section, section="lubricant"):
     """Isoviscous lubricant (water at 20 °C by default).
 
     Parameters
@@ -220,16 +257,12 @@ class Lubricant:
         Density ρ [kg/m³] (cancels in the Reynolds equation; kept for reporting).
     """
 
-    viscosity: float = _field(1.0e-3, "Pa·s")
-    density: float = _field(1000.0, "kg/m³")
-
-    def __post_init__(self) -> None:
-        check_finite("lubricant.viscosity", self.viscosity, 0.0, 10.0, lo_open=True, unit="Pa*s")
-        check_finite("lubricant.density", self.density, 0.0, 1e5, lo_open=True, unit="kg/m^3")
+    viscosity: float = _field(1.0e-3, "Pa·s", (0.0, 10.0), lo_open=True, shown="Pa*s")
+    density: float = _field(1000.0, "kg/m³", (0.0, 1e5), lo_open=True, shown="kg/m^3")
 
 
 @dataclass(frozen=True)
-class Grid:
+class Grid(_Section, section="grid"):
     """Finite-difference grid of the film (docs/model.md §4).
 
     Parameters
@@ -246,19 +279,14 @@ class Grid:
         straight grooves of this model; about 3× faster). False solves the full width.
     """
 
-    n_theta: int = _field(160, "-")
-    n_axial: int = _field(41, "-")
-    theta_start: float = _field(0.0, "rad")
+    n_theta: int = _field(160, "-", (16, 4096))
+    n_axial: int = _field(41, "-", (5, 1025))
+    theta_start: float = _field(0.0, "rad", (-2 * math.pi, 2 * math.pi))
     symmetry: bool = _field(True, "")
-
-    def __post_init__(self) -> None:
-        _check_int("grid.n_theta", self.n_theta, 16, 4096)
-        _check_int("grid.n_axial", self.n_axial, 5, 1025)
-        check_finite("grid.theta_start", self.theta_start, -2 * math.pi, 2 * math.pi, unit="rad")
 
 
 @dataclass(frozen=True)
-class FilmModel:
+class FilmModel(_Section, section="film"):
     """Average-Reynolds options (docs/model.md §4).
 
     Parameters
@@ -272,16 +300,12 @@ class FilmModel:
         load is extreme).
     """
 
-    gap_floor: float = _field(0.5, "-")
-    smooth_gap_floor: float = _field(1e-3, "-")
-
-    def __post_init__(self) -> None:
-        check_finite("film.gap_floor", self.gap_floor, 0.0, 10.0, lo_open=True, unit="sigma")
-        check_finite("film.smooth_gap_floor", self.smooth_gap_floor, 0.0, 0.5, lo_open=True, unit="C")
+    gap_floor: float = _field(0.5, "-", (0.0, 10.0), lo_open=True, shown="sigma")
+    smooth_gap_floor: float = _field(1e-3, "-", (0.0, 0.5), lo_open=True, shown="C")
 
 
 @dataclass(frozen=True)
-class ContactModel:
+class ContactModel(_Section, section="contact"):
     """Kogut–Etsion regime bounds (docs/model.md §6).
 
     Parameters
@@ -292,23 +316,23 @@ class ContactModel:
         **[A]** ω/ω_c where full plasticity starts. KE 2003: 110 (the paper's Eq. 16 prints 10).
     """
 
-    ep1_bound: float = _field(6.0, "-")
-    plastic_bound: float = _field(110.0, "-")
+    ep1_bound: float = _field(6.0, "-", (1.0, 1e4), lo_open=True)
+    plastic_bound: float = _field(110.0, "-")  # above ep1_bound: checked in __post_init__
 
     def __post_init__(self) -> None:
-        check_finite("contact.ep1_bound", self.ep1_bound, 1.0, 1e4, lo_open=True)
+        super().__post_init__()
         check_finite("contact.plastic_bound", self.plastic_bound, self.ep1_bound, 1e6, lo_open=True)
 
 
 @dataclass(frozen=True)
-class Regime:
+class Regime(_Section, section="regime"):
     """**[A]** Lubrication-regime thresholds on the contact load fraction (docs/model.md §1)."""
 
-    hydrodynamic: float = _field(1e-3, "-")
-    boundary: float = _field(0.9, "-")
+    hydrodynamic: float = _field(1e-3, "-", (0.0, 1.0), lo_open=True)
+    boundary: float = _field(0.9, "-")  # above hydrodynamic: checked in __post_init__
 
     def __post_init__(self) -> None:
-        check_finite("regime.hydrodynamic", self.hydrodynamic, 0.0, 1.0, lo_open=True)
+        super().__post_init__()
         check_finite("regime.boundary", self.boundary, self.hydrodynamic, 1.0, lo_open=True)
 
     def classify(self, contact_fraction: float) -> str:
@@ -321,23 +345,17 @@ class Regime:
 
 
 @dataclass(frozen=True)
-class Tolerances:
+class Tolerances(_Section, section="tolerances"):
     """Convergence tolerances (docs/model.md §1: Reynolds 1e-6, forces 1e-4 relative)."""
 
-    reynolds: float = _field(1e-6, "-")
-    force: float = _field(1e-4, "-")
-    max_reynolds_iterations: int = _field(60, "-")
-    max_equilibrium_iterations: int = _field(60, "-")
-
-    def __post_init__(self) -> None:
-        check_finite("tolerances.reynolds", self.reynolds, 0.0, 1e-2, lo_open=True)
-        check_finite("tolerances.force", self.force, 0.0, 1e-1, lo_open=True)
-        for name in ("max_reynolds_iterations", "max_equilibrium_iterations"):
-            _check_int(f"tolerances.{name}", getattr(self, name), 1, 10000)
+    reynolds: float = _field(1e-6, "-", (0.0, 1e-2), lo_open=True)
+    force: float = _field(1e-4, "-", (0.0, 1e-1), lo_open=True)
+    max_reynolds_iterations: int = _field(60, "-", (1, 10000))
+    max_equilibrium_iterations: int = _field(60, "-", (1, 10000))
 
 
 @dataclass(frozen=True)
-class Dynamics:
+class Dynamics(_Section, section="dynamics"):
     """3-DOF journal/bush model parameters (docs/model.md §7, Table 1).
 
     Parameters
@@ -362,20 +380,15 @@ class Dynamics:
         the paper's Fig. 9 contradicts; ``"eq31"`` reproduces Eq. 39–40 most closely.
     """
 
-    journal_mass: float = _field(50.0, "kg")
-    bush_mass: float = _field(100.0, "kg")
-    support_stiffness: float = _field(5.18e9, "N/m")
-    damping_ratio: float = _field(0.01, "-")
-    friction: float = _field(0.2, "-")
+    journal_mass: float = _field(50.0, "kg", (0.0, 1e7), lo_open=True)
+    bush_mass: float = _field(100.0, "kg", (0.0, 1e7), lo_open=True)
+    support_stiffness: float = _field(5.18e9, "N/m", (0.0, 1e14), lo_open=True)
+    damping_ratio: float = _field(0.01, "-", (0.0, 10.0))
+    friction: float = _field(0.2, "-", FRICTION_RANGE)
     bush_coupling: str = _field("passive", "")
 
     def __post_init__(self) -> None:
-        check_finite("dynamics.journal_mass", self.journal_mass, 0.0, 1e7, lo_open=True, unit="kg")
-        check_finite("dynamics.bush_mass", self.bush_mass, 0.0, 1e7, lo_open=True, unit="kg")
-        check_finite("dynamics.support_stiffness", self.support_stiffness, 0.0, 1e14,
-                     lo_open=True, unit="N/m")
-        check_finite("dynamics.damping_ratio", self.damping_ratio, 0.0, 10.0)
-        check_finite("dynamics.friction", self.friction, *FRICTION_RANGE)
+        super().__post_init__()
         if self.bush_coupling not in BUSH_COUPLINGS:
             raise InputError("dynamics.bush_coupling", self.bush_coupling,
                              " or ".join(repr(m) for m in BUSH_COUPLINGS))

@@ -259,6 +259,40 @@ def test_out_of_range_names_key_and_range() -> None:
     assert "(0, 0.0045] m" in str(info.value)  # 0 < C <= 0.1 R_B
 
 
+def test_every_declared_range_names_its_key() -> None:
+    """A field's declared range (solver.params.RANGE) is checked under its configuration key.
+
+    The key is the Bearing field of the section and the section's field (``film.gap_floor`` for
+    ``FilmModel.gap_floor``): a NaN must be refused under that name, with the declared bounds.
+    """
+    import dataclasses
+
+    from solver.params import RANGE
+
+    checked = 0
+    for section in dataclasses.fields(Bearing):
+        cls = type(getattr(Bearing(), section.name))
+        for f in dataclasses.fields(cls):
+            if RANGE not in f.metadata:
+                continue
+            lo, hi = f.metadata[RANGE][:2]
+            bad = math.nan if f.type != "int" else hi + 1
+            with pytest.raises(InputError) as info:
+                cls(**{f.name: bad})
+            assert info.value.name == f"{section.name}.{f.name}"
+            assert f"{lo:g}, {hi:g}" in info.value.expected
+            checked += 1
+    assert checked == 32  # the fields with a fixed range (params.py); a lost declaration shows here
+
+
+def test_open_upper_bound() -> None:
+    """bush.poisson lies in [0, 0.5): 0.5 itself is refused, naming the open bound; 0.499 is taken."""
+    with pytest.raises(InputError) as info:
+        load_config(overrides=["bush.poisson=0.5"])
+    assert str(info.value) == "bush.poisson = 0.5 is invalid: expected a number in [0, 0.5)"
+    assert load_config(overrides=["bush.poisson=0.499"]).bush.poisson == 0.499
+
+
 def test_out_of_range_degrees_in_degrees() -> None:
     with pytest.raises(InputError) as info:
         load_config(overrides=["grooves.width_deg=50"])  # pitch of 8 grooves is 45°
