@@ -24,6 +24,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from . import flow_factors as ff
+from ._film_numpy import assemble_numpy
 from .contact import ContactTable, build_contact_table, local_film, table_eval
 from .deformation import InfluenceOperator, influence_operator
 from .errors import InputError, ReynoldsConvergenceError
@@ -38,11 +39,11 @@ __all__ = ["FilmProblem", "FilmState", "assemble_numpy", "solve_film"]
 logger = logging.getLogger(__name__)
 
 # Gauss–Legendre points per axial interval of the contact integrals (load, k_c, their Jacobian),
-# with the film linear between the rows. The asperity pressure decays over a fraction of σ while
-# the film rises by several σ across an end cell, where the last contact sits (the film is
-# thinnest at the free ends): node values weigh it by whatever the nearest row happens to see.
-# 8 points integrate that tail to < 1e-4 against 32 at the Table 3 and lift-off points
-# (tests/test_contact.py).
+# in the film variable h between the rows, weighted by the axial-flux profile
+# (FilmProblem._profile_weight). The asperity pressure decays over a fraction of σ while the film
+# rises by several σ across an end cell, where the last contact sits (the film is thinnest at the
+# free ends): node values weigh it by whatever the nearest row happens to see. 8 points integrate
+# that tail to < 1e-4 against 32 at the Table 3 and lift-off points (tests/test_contact.py).
 CONTACT_GAUSS_POINTS = 8
 _GAUSS_T, _GAUSS_W = np.polynomial.legendre.leggauss(CONTACT_GAUSS_POINTS)
 _GAUSS_T = 0.5 * (_GAUSS_T + 1.0)  # on [0, 1]
@@ -138,21 +139,56 @@ class FilmProblem:
             self.rough, g.mirror, g.face_weight)
 
     def contact_columns(self, h: np.ndarray, which: int, dh: np.ndarray | None = None) -> np.ndarray:
-        """∫ over y of a contact-table quantity on each θ column [·m], the film linear in y.
+        """∫ over y of a contact-table quantity on each θ column [·m], sub-cell in y.
 
-        ``which``: 0 = p_c(h), 2 = the local stiffness k(h); 1 = dp_c/dh times ``dh`` (a nodal
-        field, interpolated linearly like the film: the derivative of the 0-integral along
-        ``dh``). Gauss–Legendre on every axial interval (``CONTACT_GAUSS_POINTS``), over the full
-        width (the mirrored half counted twice).
+        ``which``: 0 = p_c(h), 2 = the local stiffness k(h); 1 = the derivative of the 0-integral
+        along a nodal film change ``dh`` [m]. Over the full width (the mirrored half counted
+        twice). Inside each axial interval the film follows the profile of the 1-D axial flux
+        (see :meth:`_profile_weight`), not a straight line between the rows.
         """
         g = self.grid
         t = _GAUSS_T[None, None, :]
-        hq = h[:, :-1, None] + t * (h[:, 1:, None] - h[:, :-1, None])
-        vals = table_eval(self.table, hq)[which]
-        if dh is not None:
-            vals = vals * (dh[:, :-1, None] + t * (dh[:, 1:, None] - dh[:, :-1, None]))
-        cols = g.dy * np.einsum("ijk,k->i", vals, _GAUSS_W)
+        hl, hr = h[:, :-1, None], h[:, 1:, None]
+        hq = hl + t * (hr - hl)
+        vals = table_eval(self.table, hq)
+        w, dw = self._profile_weight(hq)
+        den = np.einsum("ijk,k->ij", w, _GAUSS_W)
+        if which == 1:
+            dq = dh[:, :-1, None] + t * (dh[:, 1:, None] - dh[:, :-1, None])
+            num = np.einsum("ijk,k->ij", vals[0] * w, _GAUSS_W)
+            dnum = np.einsum("ijk,k->ij", (vals[1] * w + vals[0] * dw) * dq, _GAUSS_W)
+            dden = np.einsum("ijk,k->ij", dw * dq, _GAUSS_W)
+            mean = dnum / den - num * dden / den**2
+        else:
+            mean = np.einsum("ijk,k->ij", vals[which] * w, _GAUSS_W) / den
+        cols = g.dy * mean.sum(axis=1)
         return 2.0 * cols if g.mirror else cols
+
+    def _profile_weight(self, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The axial conductance φ_p h³ (its 12 η dropped) and its h-derivative, at film ``h``.
+
+        Why it weighs the contact integrals: along an axial line the rigid gap is constant
+        (aligned journal, straight grooves), so with the local bush dh = α dp, and a constant
+        axial flux through the interval, q = −g(h) ∂p/∂y, makes ∫ g dh linear in y (a Kirchhoff
+        transform). The film then rises steeply where it is thin: at a free end, where p falls
+        to 0 and the gap closes, it climbs most of its rise within the first tenth of the end
+        cell, and the last asperity contact sits in that sliver. In the variable h this is
+        ∫ f(h(y)) dy = Δy ∫ f g dh / ∫ g dh over [h_l, h_r]: a g-weighted mean of f on the
+        straight segment, and the plain mean when h_l = h_r (rigid bush, dry contact). Exact for
+        the Winkler bush where the film pressure sets the gap (p_c ≪ p_h in the interval, as at
+        the ends near lift-off); elsewhere, and for the influence bush, one more second-order
+        interpolation. (Weighting by g (1 − α dp_c/dh), which keeps p_c in dh = α dp, was tried:
+        it converges no better with the axial grid, docs/validation.md §3.)
+        Below the gap floor g is held (as in the kernel), and so is the weight.
+        """
+        hc = np.maximum(h, self.h_floor)
+        act = h > self.h_floor
+        if self.rough:
+            phi, dphi = ff.pressure_factor(hc / self.sigma)
+            dphi = dphi / self.sigma
+        else:
+            phi, dphi = np.ones_like(hc), np.zeros_like(hc)
+        return phi * hc**3, np.where(act, dphi * hc**3 + 3.0 * phi * hc**2, 0.0)
 
     def contact_force(self, h: np.ndarray, dh: np.ndarray | None = None) -> np.ndarray:
         """Asperity contact force on the journal [F_ξ, F_κ] [N] at film ``h`` (sub-cell in y).
@@ -314,110 +350,3 @@ def solve_film(bearing: Bearing, position, speed: float, velocity=(0.0, 0.0),
     if not st.success:
         raise ReynoldsConvergenceError("film solve did not converge", st.iterations, st.residual, sol)
     return sol
-
-
-def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.ndarray,
-                   dhdex: np.ndarray, dhdek: np.ndarray, speed: float, velocity=(0.0, 0.0)):
-    """Pure-NumPy twin of :func:`solver._film_jit.assemble` (vectorised, same outputs)."""
-    g = problem.grid
-    nt, nu = g.n_theta, g.unknown_rows
-    eta = problem.bearing.lubricant.viscosity
-    sigma, hf, rough = problem.sigma, problem.h_floor, problem.rough
-
-    def cond(hface):
-        hc = np.maximum(hface, hf)
-        act = (hface > hf).astype(float)
-        if rough:
-            phi, dphi = ff.pressure_factor(hc / sigma)
-            dphi = dphi / sigma
-        else:
-            phi, dphi = np.ones_like(hc), np.zeros_like(hc)
-        return phi * hc**3 / (12 * eta), act * (dphi * hc**3 + 3 * phi * hc**2) / (12 * eta)
-
-    if rough:
-        H = h / sigma
-        phic, dphic = ff.contact_factor(H)
-        dphic = dphic / sigma
-        Hf = hf / sigma
-        ps, dps = ff.shear_factor(np.maximum(H, Hf))
-        dps = np.where(Hf < H, dps, 0.0)
-        c = sigma * (ff.mean_gap(H) - ps)
-        dc = phic - dps
-    else:
-        c, dc, phic, dphic = h, np.ones_like(h), np.ones_like(h), np.zeros_like(h)
-    E = lambda a: np.roll(a, -1, axis=0)  # noqa: E731  east neighbour (i+1)
-    W = lambda a: np.roll(a, 1, axis=0)  # noqa: E731  west neighbour (i-1)
-    gn, dgn = cond(h)
-    gE, dgE, cE, dcE = E(gn), E(dgn), E(c), E(dc)
-    a = g.face_weight[:, None]  # share of face (i, i+1) carried by node i (groove-edge position)
-    b = 1 - a
-    D = a * gE + b * gn
-    G = gn * gE / D  # face (i, i+1), the two gaps in series
-    G_l = a * gE**2 / D**2 * dgn
-    G_r = b * gn**2 / D**2 * dgE
-    cf = (a * gE * c + b * gn * cE) / D
-    cf_l = a * gE / D * dc + a * b * gE * (cE - c) / D**2 * dgn
-    cf_r = b * gn / D * dcE + a * b * gn * (c - cE) / D**2 * dgE
-    gy, dgy = cond(0.5 * (h[:, :-1] + h[:, 1:]))
-    ax, ay = 1 / g.dx**2, 1 / g.dy**2
-    cu = 0.5 * speed * problem.bearing.geometry.radius / g.dx
-    u = slice(1, 1 + nu)
-    P = p[:, u]
-    J = np.zeros((nt, nu, 5))
-    Ge = np.zeros((nt, nu, 2))
-    dex = np.stack([dhdex, dhdek])[:, :, u]
-    # east face: this node is the face's left node
-    dp = P - E(p)[:, u]
-    a_self = G_l[:, u] * dp * ax + cu * cf_l[:, u]
-    a_nb = G_r[:, u] * dp * ax + cu * cf_r[:, u]
-    R = G[:, u] * dp * ax + cu * cf[:, u]
-    diag = G[:, u] * ax
-    J[..., 0] = G[:, u] * ax + a_self * dhdp[:, u]
-    J[..., 1] = -G[:, u] * ax + a_nb * E(dhdp)[:, u]
-    for k in range(2):
-        Ge[..., k] = a_self * dex[k] + a_nb * E(dex[k])
-    # west face: face (i-1, i), this node is its right node
-    Gw, Gw_l, Gw_r, cw, cw_l, cw_r = (W(a)[:, u] for a in (G, G_l, G_r, cf, cf_l, cf_r))
-    dp = P - W(p)[:, u]
-    a_self = Gw_r * dp * ax - cu * cw_r
-    a_nb = Gw_l * dp * ax - cu * cw_l
-    R = R + Gw * dp * ax - cu * cw
-    diag = diag + Gw * ax
-    J[..., 0] += Gw * ax + a_self * dhdp[:, u]
-    J[..., 2] = -Gw * ax + a_nb * W(dhdp)[:, u]
-    for k in range(2):
-        Ge[..., k] += a_self * dex[k] + a_nb * W(dex[k])
-    cou = cu * (cf[:, u] - cw)
-    dexf = np.stack([dhdex, dhdek])  # on all stored rows
-    # south (j-1) for every unknown row, doubled on the mid-plane row (its mirrored north face)
-    fs = np.ones(nu)
-    if g.mirror:
-        fs[-1] = 2.0
-    dp = P - p[:, :nu]
-    gS, dgS = fs * gy[:, :nu], fs * dgy[:, :nu]
-    R = R + ay * gS * dp
-    diag = diag + ay * gS
-    J[..., 0] += ay * (gS + 0.5 * dgS * dhdp[:, u] * dp)
-    J[..., 4] += ay * (-gS + 0.5 * dgS * dhdp[:, :nu] * dp)
-    for k in range(2):
-        Ge[..., k] += ay * 0.5 * dgS * (dexf[k][:, u] + dexf[k][:, :nu]) * dp
-    # north (j+1) for every unknown row except the mid-plane (mirrored into S above); on the
-    # last row of a full-width grid the north neighbour is the end row, p = 0, no matrix slot
-    n_n = nu - 1 if g.mirror else nu
-    dp = P[:, :n_n] - p[:, 2:2 + n_n]
-    gN, dgN = gy[:, 1:1 + n_n], dgy[:, 1:1 + n_n]
-    R[:, :n_n] += ay * gN * dp
-    diag[:, :n_n] += ay * gN
-    J[:, :n_n, 0] += ay * (gN + 0.5 * dgN * dhdp[:, 1:1 + n_n] * dp)
-    J[:, :n_n, 3] += ay * (-gN + 0.5 * dgN * dhdp[:, 2:2 + n_n] * dp)
-    for k in range(2):
-        Ge[:, :n_n, k] += ay * 0.5 * dgN * (dexf[k][:, 1:1 + n_n] + dexf[k][:, 2:2 + n_n]) * dp
-    vx, vk = velocity
-    hd = -(vx * g.cos + vk * g.sin)[:, None]
-    R = R + phic[:, u] * hd
-    J[..., 0] += dphic[:, u] * dhdp[:, u] * hd
-    for k in range(2):
-        Ge[..., k] += dphic[:, u] * dexf[k][:, u] * hd
-    Gv = np.stack([-phic[:, u] * g.cos[:, None], -phic[:, u] * g.sin[:, None]], axis=-1)
-    src = np.abs(cou) + np.abs(phic[:, u] * hd)
-    return R, diag, J, Ge, Gv, src

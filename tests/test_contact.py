@@ -21,6 +21,10 @@ QUADRATURE_RTOL = 1e-7  # 8 vs 24 Gauss points per σ/4 panel (the far tail, H =
 # Contact load per column, 8 vs 32 Gauss points per axial interval (docs/model.md §6): the
 # steep tail of p_c(h) across an end cell.
 SUBCELL_RTOL = 1e-4
+# The profile integral against its trapezoid reference on 20 001 points (both ~1e-6 accurate).
+PROFILE_RTOL = 1e-4
+# Analytic derivative vs central differences at a step of 1e-5 (truncation ~1e-10, round-off ~1e-9).
+DERIVATIVE_RTOL = 1e-6
 TABLE_VALUE_RTOL = 1e-6  # cubic Hermite on a 0.01σ grid: O(Δ⁴) in the value
 TABLE_SLOPE_RTOL = 1e-3  # its derivative, and linear interpolation of k: O(Δ²)
 
@@ -126,14 +130,38 @@ def test_table_interpolation_matches_quadrature():
     np.testing.assert_allclose(k, kq, rtol=TABLE_SLOPE_RTOL)
 
 
+def _profile_columns(pr, h, points: int, shift: float = 0.0, which: int = 0) -> np.ndarray:
+    """∫ f dy per θ column, written here from the definition, independently of the solver's
+    vectorised quadrature: in each axial interval, the mean of f over the segment [h_l, h_r]
+    weighted by the axial conductance φ_p h³ of the unshifted film (the axial-flux profile),
+    f evaluated at the film minus ``shift``, ``points`` Gauss–Legendre points."""
+    from solver.flow_factors import pressure_factor
+
+    x, w = np.polynomial.legendre.leggauss(points)
+    t, w = 0.5 * (x + 1.0), 0.5 * w
+    g = pr.grid
+    cols = np.zeros(g.n_theta)
+    for j in range(g.rows - 1):
+        num, den = np.zeros(g.n_theta), np.zeros(g.n_theta)
+        for tk, wk in zip(t, w, strict=True):
+            hq = (1 - tk) * h[:, j] + tk * h[:, j + 1]
+            hc = np.maximum(hq, pr.h_floor)
+            weight = pressure_factor(hc / pr.sigma)[0] * hc**3
+            num += wk * weight * table_eval(pr.table, hq - shift)[which]
+            den += wk * weight
+        cols += g.dy * num / den
+    return 2.0 * cols if g.mirror else cols
+
+
 def test_bore_contact_stiffness_is_derivative_of_contact_load(table3_equilibrium):
-    """k_c (Eq. 16: local stiffness over the bore) vs −dW_c/dδ for a uniform approach δ."""
+    """k_c (Eq. 16: local stiffness over the bore) vs −dW_c/dδ for a uniform approach δ of the
+    film's profile (the profile held: k_c is the local stiffness summed over the film as it is)."""
     _, st = table3_equilibrium
     pr = st.problem
     scale = pr.bearing.geometry.radius * 2 * math.pi / pr.grid.n_theta
 
     def load(delta: float) -> float:
-        return float(scale * np.sum(pr.contact_columns(st.h - delta, 0)))
+        return float(scale * np.sum(_profile_columns(pr, st.h, 8, delta)))
 
     d = 1e-4 * pr.bearing.surface.roughness
     fd = (load(d) - load(-d)) / (2 * d)
@@ -141,18 +169,46 @@ def test_bore_contact_stiffness_is_derivative_of_contact_load(table3_equilibrium
     assert st.contact_stiffness() > 0
 
 
-def _gauss_columns(pr, h, points: int) -> np.ndarray:
-    """∫ p_c dy per θ column with ``points`` Gauss–Legendre points per interval, h linear in y
-    (written here from the definition, independently of the solver's quadrature)."""
-    x, w = np.polynomial.legendre.leggauss(points)
-    t, w = 0.5 * (x + 1.0), 0.5 * w
-    g = pr.grid
-    cols = np.zeros(g.n_theta)
-    for j in range(g.rows - 1):
-        for tk, wk in zip(t, w, strict=True):
-            p, _, _ = table_eval(pr.table, (1 - tk) * h[:, j] + tk * h[:, j + 1])
-            cols += g.dy * wk * p
-    return 2.0 * cols if g.mirror else cols
+def test_contact_load_derivative_is_exact(table3_equilibrium):
+    """The contact force's derivative along a film change (the Newton Jacobian's contact part,
+    profile weights included) against central differences of the contact force itself."""
+    _, st = table3_equilibrium
+    pr = st.problem
+    rng = np.random.default_rng(3)
+    dh = rng.uniform(0.5, 1.5, st.h.shape) * pr.bearing.surface.roughness
+    e = 1e-5
+    fd = (pr.contact_force(st.h + e * dh) - pr.contact_force(st.h - e * dh)) / (2 * e)
+    np.testing.assert_allclose(pr.contact_force(st.h, dh), fd, rtol=DERIVATIVE_RTOL, atol=0.0)
+
+
+def test_contact_profile_follows_the_axial_flux(default_problem):
+    """Inside an axial interval the film follows the 1-D axial-flux profile of the local bush.
+
+    Reference (independent of the quadrature): with dh = α dp and a constant flux
+    q = −φ_p h³/(12 η) ∂p/∂y, Φ(h) = ∫ φ_p h³ dh is linear in y. Φ by the trapezoid rule on
+    20 001 gaps, inverted by interpolation, and ∫ p_c(h(y)) dy by the trapezoid rule on 20 001
+    points of y, for an end interval whose film rises from 1.5 σ to 3.3 σ (the 4050 N lift-off).
+    """
+    from solver.flow_factors import pressure_factor
+
+    pr = default_problem
+    s = pr.bearing.surface.roughness
+    hl, hr = 1.5 * s, 3.3 * s
+    h = np.full((pr.grid.n_theta, pr.grid.rows), hr)
+    h[:, 0] = hl
+    cols = pr.contact_columns(h, 0)
+    fac = 2.0 if pr.grid.mirror else 1.0
+    first = cols[0] / (fac * pr.grid.dy) - (pr.grid.rows - 2) * table_eval(pr.table, np.array(hr))[0]
+    hh = np.linspace(hl, hr, 20001)
+    g = pressure_factor(hh / s)[0] * hh**3
+    phi = np.concatenate([[0.0], np.cumsum(0.5 * (g[1:] + g[:-1]) * np.diff(hh))])
+    y = np.linspace(0.0, 1.0, 20001)
+    hy = np.interp(y, phi / phi[-1], hh)
+    ref = np.trapezoid(table_eval(pr.table, hy)[0], y)
+    assert first == pytest.approx(ref, rel=PROFILE_RTOL)
+    # and it is far from the straight line in y it replaces (the reason for it)
+    straight = np.trapezoid(table_eval(pr.table, hl + y * (hr - hl))[0], y)
+    assert abs(straight / ref - 1.0) > 10 * PROFILE_RTOL
 
 
 @pytest.mark.parametrize(("load", "rpm"), [(2500.0, 400.0), (4050.0, 1150.0)])
@@ -166,8 +222,8 @@ def test_contact_load_sub_cell_quadrature_is_converged(default_problem, load, rp
                               problem=default_problem)
     ours = default_problem.contact_columns(st.h, 0)
     assert CONTACT_GAUSS_POINTS == 8
-    np.testing.assert_allclose(ours, _gauss_columns(default_problem, st.h, 8), rtol=1e-12, atol=0.0)
-    ref = _gauss_columns(default_problem, st.h, 32)
+    np.testing.assert_allclose(ours, _profile_columns(default_problem, st.h, 8), rtol=1e-12, atol=0.0)
+    ref = _profile_columns(default_problem, st.h, 32)
     assert np.sum(ours) == pytest.approx(np.sum(ref), rel=SUBCELL_RTOL)
     # and the node quadrature it replaced is far off there (the reason for it)
     nodal = default_problem.grid.weights @ table_eval(default_problem.table, st.h)[0].T

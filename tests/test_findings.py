@@ -117,9 +117,9 @@ def test_critical_speed_exists_below_liftoff(fig16_scans):
 
 @pytest.mark.xfail(strict=True, reason=(
     "measured with the passive bush row (the default, docs/model.md §7), μ_c = 0.2, 160 × 41: "
-    "critical speed 82.6 r/min at 2025 N and 79.6 r/min at 4050 N (lift-off 487 and 1266 r/min), "
+    "critical speed 82.2 r/min at 2025 N and 79.2 r/min at 4050 N (lift-off 459 and 882 r/min), "
     "both loads weakly unstable (λ_max +0.6 … +4 1/s) below ~90 r/min. With Eq. 31's row it rises, "
-    "18.7 → 49.5 r/min, but at 4050 N only because k_c cos φ > k_s there makes the bush diverge "
+    "18.8 → 49.6 r/min, but at 4050 N only because k_c cos φ > k_s there makes the bush diverge "
     "without friction (λ_max = +4031 1/s at 10 r/min). Our k_c is 3–10× below the paper's "
     "(docs/validation.md §14)."))
 def test_critical_speed_rises_with_load(fig16_scans):

@@ -125,15 +125,14 @@ def _crossing(grid: Grid, load: float, kind: str) -> float:
 
 
 CRIT_2025_REASON = (
-    "critical speed at 2025 N (Eq. 31's row): 18.7 r/min on 160 x 41, 15.0 on 320 x 81, 17.1 on "
-    "640 x 81, measured before the sub-cell contact integrals: 320 x 81 is not converged there "
-    "itself (rupture boundary of the linearised film, §3)"
+    "critical speed at 2025 N (Eq. 31's row): 18.8 r/min on 160 x 41, 15.0 on 320 x 81, 18.9 on "
+    "160 x 161 (17.1 on 640 x 81, measured before the sub-cell contact integrals): 320 x 81 is not "
+    "converged there itself (rupture boundary of the linearised film, docs/validation.md §3)"
 )
-LIFT_4050_REASON = (
-    "lift-off at 4050 N: 1034 / 958 r/min on 160 x 41 / 160 x 81 (958 on 320 x 81), +8 %; it was "
-    "1266 / 1082 before the contact was integrated inside the axial cells: the thinnest film sits "
-    "at the bearing ends, and the lift-off still falls with the axial grid (§3)"
-)
+# The lift-offs were off by +8 % at 4050 N (1034 against 958 r/min) while the contact followed a
+# straight film across the end cells; with the axial-flux profile inside the interval
+# (FilmProblem._profile_weight) they are 459.0 / 457.6 and 881.6 / 885.5 r/min on 160 x 41 /
+# 320 x 81 (895.9 at 4050 N on 160 x 161).
 
 
 @pytest.mark.slow
@@ -141,7 +140,20 @@ LIFT_4050_REASON = (
     pytest.param(2025.0, "critical", marks=pytest.mark.xfail(strict=True, reason=CRIT_2025_REASON)),
     (2025.0, "liftoff"),
     (4050.0, "critical"),
-    pytest.param(4050.0, "liftoff", marks=pytest.mark.xfail(strict=True, reason=LIFT_4050_REASON)),
+    (4050.0, "liftoff"),
 ])
 def test_crossing_speeds_mesh_converged(load, kind):
     assert _crossing(COARSE, load, kind) == pytest.approx(_crossing(FINE, load, kind), rel=CROSSING_RTOL)
+
+
+# Near the 4050 N lift-off the last contact sits in the end cells; 41 against 81 axial nodes,
+# the contact fraction agrees to 0.6 % (6.01e-4 / 6.05e-4; 6.36e-4 on 161). While the film was
+# taken straight across the end interval it was 1.14e-3 / 8.5e-4 / 7.3e-4: 34 % apart.
+LIFTOFF_CONTACT_RTOL = 0.05
+
+
+def test_contact_near_liftoff_converges_along_the_axis():
+    """Contact fraction at 4050 N, 1000 r/min on 160 × 41 against 160 × 81 (mesh convergence)."""
+    frac = [_point(grid, 4050.0, 1000.0).equilibrium.contact_fraction
+            for grid in (COARSE, Grid(160, 81))]
+    assert frac[0] == pytest.approx(frac[1], rel=LIFTOFF_CONTACT_RTOL)
