@@ -25,7 +25,8 @@ module              owns
 ``point``           one operating point: equilibrium, coefficients, k_c
 ``sweep``           sweeps over operating points and parameters
 ``results``         result records: frozen dataclasses
-``_*_jit``          numba kernels, each with a NumPy twin in its public module
+``_*_jit``          numba kernels, each with a NumPy twin in its public module (the Reynolds
+                    assembly's in ``_film_numpy``, re-exported by ``reynolds``)
 ==================  =========================================================================
 """
 

@@ -1,7 +1,8 @@
 """Numba kernels of the average Reynolds equation (docs/model.md §4). Private: use ``solver.reynolds``.
 
 Pure-NumPy twins: ``solver.flow_factors`` (the scalar factors) and
-``solver.reynolds.assemble_numpy`` (the assembly); ``tests/test_kernels.py`` compares them.
+``solver._film_numpy.assemble_numpy`` (the assembly, re-exported by ``solver.reynolds``);
+``tests/test_kernels.py`` compares them.
 
 Discrete equation at an interior node (i, j), finite volumes on faces, x = R_B θ::
 

@@ -8,6 +8,10 @@ The defaults are the paper's simulation bearing (the paper's Table 1); the produ
 Each field carries its unit in its metadata (:data:`UNIT`), and, where it is fixed, its valid range
 (:data:`RANGE`), checked on construction. A range that depends on another field (the clearance on
 the radius, the groove width on the count, ...) is checked in the class's ``__post_init__``.
+
+Over 450 lines because it is the whole configuration: twelve sections, each a class whose
+docstring documents every field's meaning, unit and [A] reason. Split, one configuration
+would be read across several files.
 """
 
 from __future__ import annotations
