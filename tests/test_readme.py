@@ -24,7 +24,7 @@ def _commands():
 def test_quickstart_is_exactly_two_commands():
     """Each command makes its own virtual environment: a PEP 668 system Python refuses bare pip."""
     demo, test = _commands()
-    assert demo == "python3 -m venv .venv && .venv/bin/pip install . && .venv/bin/wlbfmu demo"
+    assert demo == "python3 -m venv .venv && .venv/bin/pip install -e . && .venv/bin/wlbfmu demo"
     assert test == ("python3 -m venv .venv && .venv/bin/pip install -e '.[test]' "
                     "&& .venv/bin/python -m pytest -q --runslow")
 
