@@ -34,8 +34,10 @@ WIDTH_STEP_MIN = 1e-3
 # mixed point (40 % of W on the asperities).
 POINTS = [(2500.0, 400.0), (1000.0, 1000.0), (500.0, 2000.0), (8000.0, 100.0)]
 HEAVY_K_REASON = (
-    "8000 N, 100 r/min: k_xx differs by 4.0 % (F 0.47 %), circumferentially (320 x 41 is within "
-    "1.0 %) and not monotone in the grid (480, 640 nodes: +0.1 %, -0.8 % from 320): docs/validation.md §3"
+    "8000 N, 100 r/min: k_xx differs by 4.5 % (F 0.44 %), circumferentially (160 x 81 is -3.0 %, "
+    "320 x 41 was within 1.0 %) and not monotone in the grid (480, 640 nodes: +0.1 %, -0.8 % from "
+    "320); the contact integrated inside the circumferential cells as well moves it by 0.1 %: "
+    "docs/validation.md §3"
 )
 # Fig. 16: μ_c = 0.2, the speed grid of examples/paper_figures.py.
 SCAN_MU = 0.2
