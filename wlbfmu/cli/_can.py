@@ -31,6 +31,12 @@ FLAGS = {"log": "LOG", "dbc": "--dbc", "fmu": "--fmu", "maps": "--map", "params"
          "hysteresis": "--hysteresis", "input_timeout": "--input-timeout", "pace": "--speed-factor"}
 
 
+def bridge_parser(sub: Any, name: str, help: str, description: str) -> argparse.ArgumentParser:
+    """A CAN bridge subcommand: the bridge options and the bridge's exit statuses, once for both."""
+    return sub.add_parser(name, parents=[bridge_options()], help=help, description=description,
+                          epilog=EXIT_STATUS_TEXT)
+
+
 def bridge_options() -> argparse.ArgumentParser:
     """Parent parser: --dbc, --map, --fmu, --param, --step, --publish, --out, --json."""
     p = argparse.ArgumentParser(add_help=False)

@@ -5,17 +5,16 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, import_can, live_view, params, report, settings
+from ._can import bridge_parser, flagged, import_can, live_view, params, report, settings
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
     """Register the subcommand."""
-    p = sub.add_parser(
-        "monitor", parents=[bridge_options()], help="watch a live CAN bus through the bearing FMU",
+    p = bridge_parser(
+        sub, "monitor", help="watch a live CAN bus through the bearing FMU",
         description="Listen on a python-can interface, decode with a DBC, step the FMU on the "
                     "frames' timestamps and report friction-noise risk; Ctrl-C ends it cleanly and "
                     "writes the results.",
-        epilog=EXIT_STATUS_TEXT,
     )
     p.add_argument("--interface", required=True,
                    help="python-can interface: socketcan (Linux), udp_multicast (across processes on one "

@@ -5,17 +5,16 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._can import EXIT_STATUS_TEXT, bridge_options, flagged, import_can, live_view, params, report, settings
+from ._can import bridge_parser, flagged, import_can, live_view, params, report, settings
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
     """Register the subcommand."""
-    p = sub.add_parser(
-        "replay", parents=[bridge_options()], help="replay a CAN log through the bearing FMU",
+    p = bridge_parser(
+        sub, "replay", help="replay a CAN log through the bearing FMU",
         description="Read a CAN log (.blf .asc .trc .csv .log; .mf4 with the mf4 extra), decode it "
                     "with a DBC, map signals to the FMU inputs, step the FMU on the log's time base "
                     "and report where lambda_max > 0 (friction-noise risk).",
-        epilog=EXIT_STATUS_TEXT,
     )
     p.add_argument("log", metavar="LOG", help="CAN log file")
     p.add_argument("--realtime", action="store_true", help="follow the log's clock")
