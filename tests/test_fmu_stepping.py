@@ -116,12 +116,17 @@ for h in steps:
     t += h
     out.append(s.getReal([vr["xi"], vr["v_xi"], vr["q"]]))
 after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+s.terminate()
+s.freeInstance()
 print(json.dumps({"grew_mb": (after - before) / 1024.0, "out": out}))
 """
 
 
 @pytest.mark.parametrize("steps", [(100.0, 1000.0), (1e6,)], ids=["100s-1000s", "1e6s"])
 def test_a_long_step_with_excitation_runs_in_bounded_memory(bearing_fmu, steps):
+    """The child ends the instance as the FMI protocol asks (fmi2Terminate, fmi2FreeInstance):
+    what it measures is the step's memory. Exiting with the instance alive once aborted at exit
+    in a clean-clone CI run (1 of 80+ runs since; README, known issues)."""
     proc = subprocess.run([sys.executable, "-c", CHILD, str(bearing_fmu), *map(repr, steps)],
                           capture_output=True, text=True, timeout=600, check=False)
     assert proc.returncode == 0, proc.stderr[-2000:]
