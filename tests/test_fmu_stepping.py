@@ -126,7 +126,7 @@ print(json.dumps({"grew_mb": (after - before) / 1024.0, "out": out}))
 def test_a_long_step_with_excitation_runs_in_bounded_memory(bearing_fmu, steps):
     """The child ends the instance as the FMI protocol asks (fmi2Terminate, fmi2FreeInstance):
     what it measures is the step's memory. Exiting with the instance alive once aborted at exit
-    in a clean-clone CI run (1 of 80+ runs since; README, known issues)."""
+    in a clean-clone CI run (none in 180 runs since; README, known issues)."""
     proc = subprocess.run([sys.executable, "-c", CHILD, str(bearing_fmu), *map(repr, steps)],
                           capture_output=True, text=True, timeout=600, check=False)
     assert proc.returncode == 0, proc.stderr[-2000:]
