@@ -105,23 +105,23 @@ def test_groove_width_below_a_cell_is_resolved():
     assert min(k[0] - k[1], k[1] - k[2]) > WIDTH_STEP_MIN * k[0], k
 
 
-# The crossings of docs/validation.md §3 were measured with Eq. 31's bush row; what they probe is
-# the film's mesh (rupture boundary, end cells), so they keep that row. With the default passive
-# row the instability at these loads is weak (λ_max < 5 1/s) and its crossings are others.
+# The crossings of docs/validation.md §3 were first measured with Eq. 31's bush row; what they
+# probe is the film's mesh (rupture boundary, end cells). The default passive row's critical
+# speeds are checked as well (below): there the instability is weak (λ_max < 5 1/s).
 SCAN_DYNAMICS = Dynamics(bush_coupling="eq31")
 
 
 @functools.cache
-def _scan(grid: Grid, load: float):
-    task = SpeedScanTask(Bearing(grid=grid, bush=BUSH, dynamics=SCAN_DYNAMICS), load,
+def _scan(grid: Grid, load: float, dynamics: Dynamics = SCAN_DYNAMICS):
+    task = SpeedScanTask(Bearing(grid=grid, bush=BUSH, dynamics=dynamics), load,
                          tuple(omega(n) for n in SCAN_RPM), SCAN_MU)
     s = scan_speed(task)
     assert all(c.converged for c in (*s.critical, *s.liftoff))
     return s
 
 
-def _crossing(grid: Grid, load: float, kind: str) -> float:
-    found = getattr(_scan(grid, load), kind)
+def _crossing(grid: Grid, load: float, kind: str, dynamics: Dynamics = SCAN_DYNAMICS) -> float:
+    found = getattr(_scan(grid, load, dynamics), kind)
     assert len(found) == 1, (grid, load, kind, found)
     return found[0].speed
 
@@ -146,6 +146,28 @@ CRIT_2025_REASON = (
 ])
 def test_crossing_speeds_mesh_converged(load, kind):
     assert _crossing(COARSE, load, kind) == pytest.approx(_crossing(FINE, load, kind), rel=CROSSING_RTOL)
+
+
+PASSIVE_4050_REASON = (
+    "critical speed at 4050 N with the default passive row: 79.2 r/min on 160 x 41, 74.9 on "
+    "320 x 81 (+5.7 %), circumferential (160 x 81: 79.0): a weak instability (lambda_max < 5 1/s) "
+    "crossing zero shallowly, and the rupture boundary resolved to a node (docs/validation.md §3)"
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("load", [
+    2025.0,
+    pytest.param(4050.0, marks=pytest.mark.xfail(strict=True, reason=PASSIVE_4050_REASON)),
+])
+def test_default_row_critical_speed_mesh_converged(load):
+    """The critical speed with the product's default (passive) bush row: 160 × 41 against 320 × 81
+    (2025 N: 82.2 against 81.0 r/min, measured). Its lift-off is the one above (the bush row does
+    not enter the equilibrium)."""
+    passive = Dynamics()
+    assert passive.bush_coupling == "passive"
+    assert _crossing(COARSE, load, "critical", passive) == pytest.approx(
+        _crossing(FINE, load, "critical", passive), rel=CROSSING_RTOL)
 
 
 # Near the 4050 N lift-off the last contact sits in the end cells; 41 against 81 axial nodes,
