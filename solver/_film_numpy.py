@@ -28,14 +28,8 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     sigma, hf, rough = problem.sigma, problem.h_floor, problem.rough
 
     def cond(hface):
-        hc = np.maximum(hface, hf)
-        act = (hface > hf).astype(float)
-        if rough:
-            phi, dphi = ff.pressure_factor(hc / sigma)
-            dphi = dphi / sigma
-        else:
-            phi, dphi = np.ones_like(hc), np.zeros_like(hc)
-        return phi * hc**3 / (12 * eta), act * (dphi * hc**3 + 3 * phi * hc**2) / (12 * eta)
+        g12, dg12 = ff.poiseuille_content(hface, hf, sigma, rough)
+        return g12 / (12 * eta), dg12 / (12 * eta)
 
     if rough:
         H = h / sigma

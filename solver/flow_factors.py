@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["contact_factor", "mean_gap", "pressure_factor", "shear_factor"]
+__all__ = ["contact_factor", "mean_gap", "poiseuille_content", "pressure_factor", "shear_factor"]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
 
@@ -27,6 +27,22 @@ def pressure_factor(H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     H = np.asarray(H, dtype=float)
     e = np.exp(-0.56 * H)
     return 1.0 - 0.9 * e, 0.504 * e
+
+
+def poiseuille_content(h: np.ndarray, h_floor: float, sigma: float,
+                       rough: bool) -> tuple[np.ndarray, np.ndarray]:
+    """φ_p h³ and its h-derivative [m³, m²]: the Poiseuille conductance times 12 η.
+
+    ``h`` below ``h_floor`` is held at the floor (derivative 0 there); ``rough`` False: φ_p = 1.
+    The twin of the kernel's ``face_conductance`` (:mod:`solver._film_jit`) without its 1/(12 η).
+    """
+    hc = np.maximum(h, h_floor)
+    if rough:
+        phi, dphi = pressure_factor(hc / sigma)
+        dphi = dphi / sigma
+    else:
+        phi, dphi = np.ones_like(hc), np.zeros_like(hc)
+    return phi * hc**3, np.where(h > h_floor, dphi * hc**3 + 3.0 * phi * hc**2, 0.0)
 
 
 def shear_factor(H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

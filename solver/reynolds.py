@@ -181,14 +181,7 @@ class FilmProblem:
         it converges no better with the axial grid, docs/validation.md §3.)
         Below the gap floor g is held (as in the kernel), and so is the weight.
         """
-        hc = np.maximum(h, self.h_floor)
-        act = h > self.h_floor
-        if self.rough:
-            phi, dphi = ff.pressure_factor(hc / self.sigma)
-            dphi = dphi / self.sigma
-        else:
-            phi, dphi = np.ones_like(hc), np.zeros_like(hc)
-        return phi * hc**3, np.where(act, dphi * hc**3 + 3.0 * phi * hc**2, 0.0)
+        return ff.poiseuille_content(h, self.h_floor, self.sigma, self.rough)
 
     def contact_force(self, h: np.ndarray, dh: np.ndarray | None = None) -> np.ndarray:
         """Asperity contact force on the journal [F_ξ, F_κ] [N] at film ``h`` (sub-cell in y).
