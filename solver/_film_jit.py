@@ -146,7 +146,7 @@ def node_content(h, h_floor, sigma, rough):
 
 @njit(cache=True)
 def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12eta,
-             sigma, h_floor, rough, mirror, aw):
+             sigma, h_floor, rough, mirror, aw, cw):
     """Residual, Jacobian and sensitivities of the discrete Reynolds equation.
 
     Parameters
@@ -174,6 +174,9 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
     aw : ndarray (n_theta,)
         Share of the face interval (i, i+1) carried by node i's gap (groove-edge position,
         ``FilmGrid.face_weight``) [-].
+    cw : ndarray (n_theta,)
+        Circumferential extent of each node's cell in steps Δx (``FilmGrid.cell_width``): the
+        axial and squeeze terms of the cell balance scale with it [-].
 
     Returns
     -------
@@ -258,29 +261,33 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
             gex += a_self * dhdex[i, j] + a_nb * dhdex[iw, j]
             gek += a_self * dhdek[i, j] + a_nb * dhdek[iw, j]
             cou = cu * (cf[i, j] - cf[iw, j])
-            # south (j-1); on the mid-plane row the mirrored north face equals it
+            # south (j-1); on the mid-plane row the mirrored north face equals it. The axial
+            # faces and the squeeze act over the cell's width w Δx (w ≠ 1 next to a groove edge).
+            w = cw[i]
             fs = 2.0 if (mirror and jj == nu - 1) else 1.0
             g = gy[i, j - 1]
             dg = dgy[i, j - 1]
             dp = pij - p[i, j - 1]
-            r += fs * g * dp * ay
-            sc += fs * g * ay
-            d0 += fs * (g * ay + 0.5 * dg * dhdp[i, j] * dp * ay)
-            dS += fs * (-g * ay + 0.5 * dg * dhdp[i, j - 1] * dp * ay)
-            gex += fs * 0.5 * dg * (dhdex[i, j] + dhdex[i, j - 1]) * dp * ay
-            gek += fs * 0.5 * dg * (dhdek[i, j] + dhdek[i, j - 1]) * dp * ay
+            wy = w * fs * ay
+            r += wy * g * dp
+            sc += wy * g
+            d0 += wy * (g + 0.5 * dg * dhdp[i, j] * dp)
+            dS += wy * (-g + 0.5 * dg * dhdp[i, j - 1] * dp)
+            gex += wy * 0.5 * dg * (dhdex[i, j] + dhdex[i, j - 1]) * dp
+            gek += wy * 0.5 * dg * (dhdek[i, j] + dhdek[i, j - 1]) * dp
             if fs == 1.0:
                 g = gy[i, j]
                 dg = dgy[i, j]
                 dp = pij - p[i, j + 1]
-                r += g * dp * ay
-                sc += g * ay
-                d0 += g * ay + 0.5 * dg * dhdp[i, j] * dp * ay
-                dN += -g * ay + 0.5 * dg * dhdp[i, j + 1] * dp * ay
-                gex += 0.5 * dg * (dhdex[i, j] + dhdex[i, j + 1]) * dp * ay
-                gek += 0.5 * dg * (dhdek[i, j] + dhdek[i, j + 1]) * dp * ay
-            # squeeze: φ_c ∂h/∂t with ∂h/∂t = −(v_ξ cos θ + v_κ sin θ)
-            hd = -(vx * cosv[i] + vk * sinv[i])
+                wy = w * ay
+                r += wy * g * dp
+                sc += wy * g
+                d0 += wy * (g + 0.5 * dg * dhdp[i, j] * dp)
+                dN += wy * (-g + 0.5 * dg * dhdp[i, j + 1] * dp)
+                gex += wy * 0.5 * dg * (dhdex[i, j] + dhdex[i, j + 1]) * dp
+                gek += wy * 0.5 * dg * (dhdek[i, j] + dhdek[i, j + 1]) * dp
+            # squeeze: φ_c ∂h/∂t with ∂h/∂t = −(v_ξ cos θ + v_κ sin θ), over the cell's width
+            hd = -(vx * cosv[i] + vk * sinv[i]) * w
             r += phic[i, j] * hd
             d0 += dphic[i, j] * dhdp[i, j] * hd
             gex += dphic[i, j] * dhdex[i, j] * hd
@@ -294,7 +301,7 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
             J[i, jj, 4] = dS
             Ge[i, jj, 0] = gex
             Ge[i, jj, 1] = gek
-            Gv[i, jj, 0] = -phic[i, j] * cosv[i]
-            Gv[i, jj, 1] = -phic[i, j] * sinv[i]
+            Gv[i, jj, 0] = -phic[i, j] * cosv[i] * w
+            Gv[i, jj, 1] = -phic[i, j] * sinv[i] * w
             src[i, jj] = abs(cou) + abs(phic[i, j] * hd)
     return R, diag, J, Ge, Gv, src

@@ -90,8 +90,9 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     fs = np.ones(nu)
     if g.mirror:
         fs[-1] = 2.0
+    w = g.cell_width[:, None]  # axial faces and squeeze act over the cell's width w Δx
     dp = P - p[:, :nu]
-    gS, dgS = fs * gy[:, :nu], fs * dgy[:, :nu]
+    gS, dgS = w * fs * gy[:, :nu], w * fs * dgy[:, :nu]
     R = R + ay * gS * dp
     diag = diag + ay * gS
     J[..., 0] += ay * (gS + 0.5 * dgS * dhdp[:, u] * dp)
@@ -102,7 +103,7 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     # last row of a full-width grid the north neighbour is the end row, p = 0, no matrix slot
     n_n = nu - 1 if g.mirror else nu
     dp = P[:, :n_n] - p[:, 2:2 + n_n]
-    gN, dgN = gy[:, 1:1 + n_n], dgy[:, 1:1 + n_n]
+    gN, dgN = w * gy[:, 1:1 + n_n], w * dgy[:, 1:1 + n_n]
     R[:, :n_n] += ay * gN * dp
     diag[:, :n_n] += ay * gN
     J[:, :n_n, 0] += ay * (gN + 0.5 * dgN * dhdp[:, 1:1 + n_n] * dp)
@@ -110,11 +111,11 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     for k in range(2):
         Ge[:, :n_n, k] += ay * 0.5 * dgN * (dexf[k][:, 1:1 + n_n] + dexf[k][:, 2:2 + n_n]) * dp
     vx, vk = velocity
-    hd = -(vx * g.cos + vk * g.sin)[:, None]
+    hd = -(vx * g.cos + vk * g.sin)[:, None] * w
     R = R + phic[:, u] * hd
     J[..., 0] += dphic[:, u] * dhdp[:, u] * hd
     for k in range(2):
         Ge[..., k] += dphic[:, u] * dexf[k][:, u] * hd
-    Gv = np.stack([-phic[:, u] * g.cos[:, None], -phic[:, u] * g.sin[:, None]], axis=-1)
+    Gv = np.stack([-phic[:, u] * g.cos[:, None] * w, -phic[:, u] * g.sin[:, None] * w], axis=-1)
     src = np.abs(cou) + np.abs(phic[:, u] * hd)
     return R, diag, J, Ge, Gv, src

@@ -60,14 +60,31 @@ class FilmState:
     _ifm_sens: object = None  # cached (dp, ds) of the four perturbations (influence bush)
 
     # ---- integrals -------------------------------------------------------------------------
-    def _integrate(self, field: np.ndarray) -> np.ndarray:
-        """−∫ field · n dA over the bore, [ξ, κ] (the force of a pressure field on the journal)."""
-        return self.problem.bore_force(field @ self.problem.grid.weights)
+    def _film_force_change(self, dp: np.ndarray, dh: np.ndarray) -> np.ndarray:
+        """Change of the film force [N] along a pressure change ``dp`` [Pa] and film change ``dh`` [m].
+
+        The film force's axial integral follows the film's profile (``FilmProblem.film_columns``),
+        so it moves with the film as well as with the pressure.
+        """
+        return self.problem.bore_force(self.problem.film_columns(self.p, self.h, dp, dh))
+
+    def _film_changes(self, dp: np.ndarray, ds: np.ndarray | None, normals: bool) -> np.ndarray:
+        """Film changes [m] of the perturbations ``dp`` (k, n_theta, rows) [Pa per unit].
+
+        ``normals``: the perturbations are the journal positions (e_ξ, e_κ), which move the rigid
+        gap by −n; else velocities (the gap moves only with the bush). ``ds``: the non-local
+        deformation's part (influence bush), (k, n_theta, rows) [m per unit], or None.
+        """
+        pr = self.problem
+        out = pr.alpha * dp + (0.0 if ds is None else ds)
+        if normals:
+            out = out - np.stack([pr.grid.cos, pr.grid.sin])[:, :, None]
+        return self.factor * out
 
     @property
     def film_force(self) -> np.ndarray:
-        """Film force on the journal [F_ξ, F_κ] [N]."""
-        return self._integrate(self.p)
+        """Film force on the journal [F_ξ, F_κ] [N] (sub-cell in y, ``FilmProblem.film_columns``)."""
+        return self.problem.bore_force(self.problem.film_columns(self.p, self.h))
 
     @property
     def contact_force(self) -> np.ndarray:
@@ -138,8 +155,14 @@ class FilmState:
     def coefficients(self) -> tuple[np.ndarray, np.ndarray]:
         """Film stiffness k_ij = −∂F_i/∂e_j [N/m] and damping b_ij = −∂F_i/∂v_j [N·s/m]."""
         dpe, dpv = self.sensitivities()
-        k = -np.column_stack([self._integrate(dpe[0]), self._integrate(dpe[1])])
-        b = -np.column_stack([self._integrate(dpv[0]), self._integrate(dpv[1])])
+        pr = self.problem
+        nt, rows = pr.grid.n_theta, pr.grid.rows
+        ds = (self._ifm_sensitivities()[1].T.reshape(4, nt, rows) if pr.influence is not None
+              else np.zeros((4, nt, rows)))
+        dhe = self._film_changes(dpe, ds[:2], normals=True)
+        dhv = self._film_changes(dpv, ds[2:], normals=False)
+        k = -np.column_stack([self._film_force_change(dpe[j], dhe[j]) for j in range(2)])
+        b = -np.column_stack([self._film_force_change(dpv[j], dhv[j]) for j in range(2)])
         return k, b
 
     def force_jacobian(self) -> np.ndarray:
@@ -156,11 +179,9 @@ class FilmState:
         nt, rows = pr.grid.n_theta, pr.grid.rows
         ds = (self._ifm_sensitivities(positions_only=True)[1][:, :2].T.reshape(2, nt, rows)
               if pr.influence is not None else np.zeros((2, nt, rows)))
-        cols = []
-        for j, n in enumerate((pr.grid.cos, pr.grid.sin)):
-            dh = self.factor * (-n[:, None] + pr.alpha * dpe[j] + ds[j])
-            cols.append(self._integrate(dpe[j]) + pr.contact_force(self.h, dh))
-        return np.column_stack(cols)
+        dh = self._film_changes(dpe, ds, normals=True)
+        return np.column_stack([self._film_force_change(dpe[j], dh[j]) + pr.contact_force(self.h, dh[j])
+                                for j in range(2)])
 
     def contact_stiffness(self) -> float:
         """k_c: the Eq. 18 local contact stiffness integrated over the bore [N/m] (sub-cell in y)."""
@@ -168,25 +189,40 @@ class FilmState:
         if not pr.table.active:
             return 0.0
         cols = pr.contact_columns(self.h, 2)
-        return float(pr.bearing.geometry.radius * (2 * math.pi / pr.grid.n_theta) * np.sum(cols))
+        scale = pr.bearing.geometry.radius * (2 * math.pi / pr.grid.n_theta)
+        return float(scale * np.dot(pr.grid.cell_width, cols))
 
     def viscous_friction(self) -> float:
         """Viscous friction force of the film on the journal, opposing rotation [N].
 
         **[A]** Smooth-film shear on the local gap (no Patir–Cheng shear-stress factors), the
         gap floored at the film model's ``h_floor``: Couette ``η ω R / h`` plus the Poiseuille
-        part ``(h / 2R) ∂p/∂θ``, integrated over the bore. The cavitated zone is taken as full
-        of water (Couette shear everywhere), which bounds the friction from above; groove
-        bottoms, 2 mm deep, add almost nothing.
+        part ``(h / 2) ∂p/∂x``, integrated over the bore. The cavitated zone is taken as full
+        of water (Couette shear everywhere), which bounds the friction from above.
+
+        The Poiseuille part is taken per face interval as the film equation sees it: each node's
+        gap over its share of the interval, the pressure linear in each share and continuous in
+        flux at the step (the series face of ``solver._film_jit.series_face``). So the pressure
+        drop at a groove edge falls on the land, and a 2 mm groove bottom adds almost nothing; a
+        central difference across the edge, times the groove's depth, gave it −1.4 N of the
+        −1.2 N Poiseuille total at 4050 N, 400 r/min.
         """
+        from . import flow_factors as ff
+
         pr = self.problem
         g = pr.grid
         R = pr.bearing.geometry.radius
         h = np.maximum(self.h, pr.h_floor)
         dtheta = 2.0 * math.pi / g.n_theta
-        dpdt = (np.roll(self.p, -1, axis=0) - np.roll(self.p, 1, axis=0)) / (2.0 * dtheta)
-        tau = pr.bearing.lubricant.viscosity * self.speed * R / h + 0.5 * h * dpdt / R
-        return float(R * dtheta * np.sum(tau @ g.weights))
+        couette = pr.bearing.lubricant.viscosity * self.speed * R / h
+        cond = ff.poiseuille_content(self.h, pr.h_floor, pr.sigma, pr.rough)[0]
+        a = g.face_weight[:, None]
+        hE, pE, cE = (np.roll(x, -1, axis=0) for x in (h, self.p, cond))
+        den = cond * (1.0 - a) + cE * a
+        pb = np.where(den > 0.0, (cond * (1.0 - a) * self.p + cE * a * pE) / np.where(den > 0.0, den, 1.0),
+                      0.5 * (self.p + pE))  # the pressure at the step, by flux continuity
+        poiseuille = 0.5 * (h * (pb - self.p) + hE * (pE - pb))  # ∫ (h/2) dp over each interval
+        return float(R * dtheta * np.dot(g.cell_width, couette @ g.weights) + np.sum(poiseuille @ g.weights))
 
     def solution(self) -> FilmSolution:
         """Public record of this film (fields on the full width)."""

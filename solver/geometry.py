@@ -146,6 +146,11 @@ class FilmGrid:
     face_weight : ndarray, shape (n_theta,)
         Share of the circumferential face interval (i, i + 1) carried by node i's gap (the
         groove-edge position, see :func:`face_weights`) [-].
+    cell_width : ndarray, shape (n_theta,)
+        Circumferential extent of node i's cell in steps Δθ [-]: from the west face interval's
+        share to the east one's, ``face_weight[i] + 1 − face_weight[i − 1]``. 1 on a smooth
+        film; next to a groove the land node's cell reaches the groove edge, so that the lands
+        keep their true width in the cell balance and the θ quadratures.
     """
 
     theta: np.ndarray
@@ -159,6 +164,7 @@ class FilmGrid:
     cos: np.ndarray
     sin: np.ndarray
     face_weight: np.ndarray
+    cell_width: np.ndarray
 
     @property
     def n_theta(self) -> int:
@@ -187,6 +193,7 @@ def make_grid(bearing: Bearing) -> FilmGrid:
     dy = L / (g.n_axial - 1)
     w = np.full(g.n_axial, dy)
     w[0] = w[-1] = 0.5 * dy
+    aw = face_weights(theta, bearing.grooves, R)
     mirror = g.symmetry and g.n_axial % 2 == 1
     if mirror:
         mid = g.n_axial // 2
@@ -199,5 +206,5 @@ def make_grid(bearing: Bearing) -> FilmGrid:
     return FilmGrid(
         theta=theta, y=y, rows=rows, mirror=mirror, dx=R * dtheta, dy=dy, weights=weights,
         groove=groove_depth(theta, bearing.grooves, R), cos=np.cos(theta), sin=np.sin(theta),
-        face_weight=face_weights(theta, bearing.grooves, R),
+        face_weight=aw, cell_width=aw + 1.0 - np.roll(aw, 1),
     )

@@ -136,7 +136,7 @@ class FilmProblem:
             p, h, dhdp, -g.cos[:, None] * factor, -g.sin[:, None] * factor,
             g.cos, g.sin, float(vel[0]), float(vel[1]), g.dx, g.dy, u_half,
             1.0 / (12.0 * self.bearing.lubricant.viscosity), self.sigma, self.h_floor,
-            self.rough, g.mirror, g.face_weight)
+            self.rough, g.mirror, g.face_weight, g.cell_width)
 
     def contact_columns(self, h: np.ndarray, which: int, dh: np.ndarray | None = None) -> np.ndarray:
         """∫ over y of a contact-table quantity on each θ column [·m], sub-cell in y.
@@ -161,6 +161,44 @@ class FilmProblem:
             mean = dnum / den - num * dden / den**2
         else:
             mean = np.einsum("ijk,k->ij", vals[which] * w, _GAUSS_W) / den
+        cols = g.dy * mean.sum(axis=1)
+        return 2.0 * cols if g.mirror else cols
+
+    def film_columns(self, p: np.ndarray, h: np.ndarray, dp: np.ndarray | None = None,
+                     dh: np.ndarray | None = None) -> np.ndarray:
+        """∫ p dy on each θ column [Pa·m], sub-cell in y; with ``dp``, ``dh`` its derivative.
+
+        Inside each axial interval the film follows the axial-flux profile of
+        :meth:`_profile_weight`, and the pressure follows the film: with a constant flux
+        q = −g ∂p/∂y and ∫ g dh linear in y, ∂p/∂h is constant along the interval, so p is
+        linear in h there, and ∫ p dy = Δy [p_l + (p_r − p_l) t̄] with t̄ the g-weighted mean of
+        the position t ∈ [0, 1] on the straight segment in h. With h_l = h_r (rigid bush) t̄ = 1/2,
+        the trapezoid rule. Where it matters: at a free end the film closes and p climbs most of
+        its rise close to the end row, which the trapezoid misses (at 8000 N, 100 r/min on
+        160 × 41 the film force is 0.6 % low with it, 0.1 % with the profile, against 161 axial
+        nodes; docs/validation.md §3). Over the full width (the mirrored half counted twice).
+
+        Parameters
+        ----------
+        p, h : ndarray (n_theta, rows)
+            Pressure [Pa] (0 on the end rows and where ruptured) and film [m].
+        dp, dh : ndarray (n_theta, rows), optional
+            A change of the pressure [Pa] and of the film [m] along which to differentiate.
+        """
+        g = self.grid
+        t = _GAUSS_T[None, None, :]
+        hl, hr = h[:, :-1, None], h[:, 1:, None]
+        hq = hl + t * (hr - hl)
+        w, dw = self._profile_weight(hq)
+        den = np.einsum("ijk,k->ij", w, _GAUSS_W)
+        frac = np.einsum("ijk,k->ij", w * t, _GAUSS_W) / den
+        if dp is None:
+            mean = p[:, :-1] + (p[:, 1:] - p[:, :-1]) * frac
+        else:
+            dq = dh[:, :-1, None] + t * (dh[:, 1:, None] - dh[:, :-1, None])
+            dfrac = (np.einsum("ijk,k->ij", dw * dq * t, _GAUSS_W)
+                     - frac * np.einsum("ijk,k->ij", dw * dq, _GAUSS_W)) / den
+            mean = dp[:, :-1] + (dp[:, 1:] - dp[:, :-1]) * frac + (p[:, 1:] - p[:, :-1]) * dfrac
         cols = g.dy * mean.sum(axis=1)
         return 2.0 * cols if g.mirror else cols
 
@@ -193,9 +231,15 @@ class FilmProblem:
         return self.bore_force(self.contact_columns(h, 0 if dh is None else 1, dh))
 
     def bore_force(self, cols: np.ndarray) -> np.ndarray:
-        """−∫ f · n dA over the bore, [ξ, κ] [N], from the axial integrals ∫ f dy of each θ column."""
-        scale = -self.bearing.geometry.radius * (2.0 * math.pi / self.grid.n_theta)
-        return scale * np.array([np.dot(cols, self.grid.cos), np.dot(cols, self.grid.sin)])
+        """−∫ f · n dA over the bore, [ξ, κ] [N], from the axial integrals ∫ f dy of each θ column.
+
+        Each column counts over its cell's width (``FilmGrid.cell_width``: to the true groove edge
+        next to a groove).
+        """
+        g = self.grid
+        scale = -self.bearing.geometry.radius * (2.0 * math.pi / g.n_theta)
+        wc = cols * g.cell_width
+        return scale * np.array([np.dot(wc, g.cos), np.dot(wc, g.sin)])
 
     def nonlocal_deformation(self, q: np.ndarray) -> np.ndarray:
         """(A − α I) q: the non-local part of the influence-bush deformation [m]."""

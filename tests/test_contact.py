@@ -161,7 +161,7 @@ def test_bore_contact_stiffness_is_derivative_of_contact_load(table3_equilibrium
     scale = pr.bearing.geometry.radius * 2 * math.pi / pr.grid.n_theta
 
     def load(delta: float) -> float:
-        return float(scale * np.sum(_profile_columns(pr, st.h, 8, delta)))
+        return float(scale * np.dot(pr.grid.cell_width, _profile_columns(pr, st.h, 8, delta)))
 
     d = 1e-4 * pr.bearing.surface.roughness
     fd = (load(d) - load(-d)) / (2 * d)

@@ -81,7 +81,7 @@ def _compare_assembly(bearing: Bearing, rpm: float, velocity=(0.02, -0.01), load
     jit = fj.assemble(*args, g.cos, g.sin, velocity[0], velocity[1], g.dx, g.dy,
                       0.5 * omega(rpm) * bearing.geometry.radius,
                       1.0 / (12.0 * bearing.lubricant.viscosity), pr.sigma, pr.h_floor, pr.rough, g.mirror,
-                      g.face_weight)
+                      g.face_weight, g.cell_width)
     ref = assemble_numpy(pr, *args, omega(rpm), velocity)
     for name, a, b in zip(("R", "diag", "J", "Ge", "Gv", "src"), jit, ref, strict=True):
         scale = np.abs(b).max()

@@ -5,8 +5,9 @@ point takes about a minute, too long for the scans in CI).
 
 Reference: the same model on the finer grid (mesh convergence is the only outside reference for
 discretisation error). Groove edges are placed at their true angle inside the face interval
-(``FilmGrid.face_weight``); before that they snapped to the mid-face, half a cell of 2.25°, and
-k_ξξ moved by 3.5–3.8 % at the hydrodynamic points, 22 % at 8000 N. What still fails is marked
+(``FilmGrid.face_weight``), and each node's cell reaches that edge (``FilmGrid.cell_width``);
+before that the edges snapped to the mid-face, half a cell of 2.25°, and k_ξξ moved by 3.5–3.8 %
+at the hydrodynamic points, 22 % at 8000 N. What still fails is marked
 ``xfail(strict=True)`` with its measured value and cause (docs/validation.md §3), so that a fix
 shows up as an unexpected pass.
 """
@@ -34,10 +35,11 @@ WIDTH_STEP_MIN = 1e-3
 # mixed point (40 % of W on the asperities).
 POINTS = [(2500.0, 400.0), (1000.0, 1000.0), (500.0, 2000.0), (8000.0, 100.0)]
 HEAVY_K_REASON = (
-    "8000 N, 100 r/min: k_xx differs by 4.5 % (F 0.44 %), circumferentially (160 x 81 is -3.0 %, "
-    "320 x 41 was within 1.0 %) and not monotone in the grid (480, 640 nodes: +0.1 %, -0.8 % from "
-    "320); the contact integrated inside the circumferential cells as well moves it by 0.1 %: "
-    "docs/validation.md §3"
+    "8000 N, 100 r/min: k_xx -1.43 % against 320 x 81 (F -0.61 %), and 320 x 81 is not a converged "
+    "reference there: 160 / 320 / 640 x 81 give 5.016 / 5.065 / 5.034 e8 N/m (the groove edge's "
+    "position in its cell, 2/3, 1/3, 2/3), so the default grid is -0.8 % from 640 x 81; it was "
+    "-4.5 % before the cells reached the true groove edges and the film force followed the axial "
+    "profile: docs/validation.md §3"
 )
 # Fig. 16: μ_c = 0.2, the speed grid of examples/paper_figures.py.
 SCAN_MU = 0.2
@@ -70,6 +72,21 @@ def test_film_force_mesh_converged(load, rpm):
 def test_stiffness_mesh_converged(load, rpm):
     coarse, fine = _pair(load, rpm)
     assert coarse.coefficients.k[0, 0] == pytest.approx(fine.coefficients.k[0, 0], rel=MESH_RTOL)
+
+
+# 640 × 81: a reference finer than 320 × 81 where that one is not converged itself (the 8000 N
+# point: 320 × 81 is +0.6 % above it in k_ξξ, 160 × 81 −0.35 % below).
+REFERENCE_640 = Grid(640, 81)
+
+
+@pytest.mark.slow
+def test_heavy_point_within_1pct_of_the_finest_grid():
+    """8000 N, 100 r/min on 160 × 41 against 640 × 81: film force and k_ξξ within 1 % (measured
+    −0.70 % and −0.82 %; the 320 × 81 comparison above is a strict xfail at −1.43 %)."""
+    coarse, ref = _point(COARSE, *POINTS[3]), _point(REFERENCE_640, *POINTS[3])
+    assert np.linalg.norm(coarse.equilibrium.film.film_force) == pytest.approx(
+        np.linalg.norm(ref.equilibrium.film.film_force), rel=MESH_RTOL)
+    assert coarse.coefficients.k[0, 0] == pytest.approx(ref.coefficients.k[0, 0], rel=MESH_RTOL)
 
 
 def test_face_weights_follow_the_groove_edge():
@@ -127,14 +144,14 @@ def _crossing(grid: Grid, load: float, kind: str, dynamics: Dynamics = SCAN_DYNA
 
 
 CRIT_2025_REASON = (
-    "critical speed at 2025 N (Eq. 31's row): 18.8 r/min on 160 x 41, 15.0 on 320 x 81, 18.9 on "
+    "critical speed at 2025 N (Eq. 31's row): 18.1 r/min on 160 x 41, 15.1 on 320 x 81, 18.1 on "
     "160 x 161 (17.1 on 640 x 81, measured before the sub-cell contact integrals): 320 x 81 is not "
     "converged there itself (rupture boundary of the linearised film, docs/validation.md §3)"
 )
 # The lift-offs were off by +8 % at 4050 N (1034 against 958 r/min) while the contact followed a
 # straight film across the end cells; with the axial-flux profile inside the interval
-# (FilmProblem._profile_weight) they are 459.0 / 457.6 and 881.6 / 885.5 r/min on 160 x 41 /
-# 320 x 81 (895.9 at 4050 N on 160 x 161).
+# (FilmProblem._profile_weight) they are 457.2 / 457.4 and 874.9 / 883.1 r/min on 160 x 41 /
+# 320 x 81 (456.7 at 2025 N on 160 x 161).
 
 
 @pytest.mark.slow
@@ -148,22 +165,13 @@ def test_crossing_speeds_mesh_converged(load, kind):
     assert _crossing(COARSE, load, kind) == pytest.approx(_crossing(FINE, load, kind), rel=CROSSING_RTOL)
 
 
-PASSIVE_4050_REASON = (
-    "critical speed at 4050 N with the default passive row: 79.2 r/min on 160 x 41, 74.9 on "
-    "320 x 81 (+5.7 %), circumferential (160 x 81: 79.0): a weak instability (lambda_max < 5 1/s) "
-    "crossing zero shallowly, and the rupture boundary resolved to a node (docs/validation.md §3)"
-)
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("load", [
-    2025.0,
-    pytest.param(4050.0, marks=pytest.mark.xfail(strict=True, reason=PASSIVE_4050_REASON)),
-])
+@pytest.mark.parametrize("load", [2025.0, 4050.0])
 def test_default_row_critical_speed_mesh_converged(load):
     """The critical speed with the product's default (passive) bush row: 160 × 41 against 320 × 81
-    (2025 N: 82.2 against 81.0 r/min, measured). Its lift-off is the one above (the bush row does
-    not enter the equilibrium)."""
+    (measured 81.9 / 81.0 r/min at 2025 N, 77.4 / 74.8 at 4050 N, +3.4 %; the 4050 N one was
+    +5.7 % before the cells reached the true groove edges). Its lift-off is the one above (the
+    bush row does not enter the equilibrium)."""
     passive = Dynamics()
     assert passive.bush_coupling == "passive"
     assert _crossing(COARSE, load, "critical", passive) == pytest.approx(

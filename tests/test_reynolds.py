@@ -170,3 +170,23 @@ def test_viscous_friction_is_petroff_when_concentric():
     st = FilmProblem(b).solve(np.array([1e-9, 0.0]), 100.0)
     ref = b.lubricant.viscosity * 100.0 * g.radius / g.clearance * 2 * np.pi * g.radius * g.length
     assert st.viscous_friction() == pytest.approx(ref, rel=PETROFF_RTOL)
+
+
+# A groove bottom 2 mm deep shears the water 2000 times less than a 1 µm land film, and the
+# pressure is uniform across it: its depth may move the friction by well under 1 % (measured
+# 0.4 % from 2 to 4 mm at 4050 N, 400 r/min); a central difference across the groove edge, times
+# the depth, had put −1.4 N of Poiseuille shear in the grooves, more than the total.
+GROOVE_FRICTION_RTOL = 0.01
+
+
+def test_viscous_friction_does_not_depend_on_the_groove_depth():
+    """4050 N, 400 r/min (heavy mixed): the film friction with 2 mm and 4 mm deep grooves."""
+    from solver import Grooves, OperatingPoint, solve_equilibrium
+
+    out = []
+    for depth in (2.0e-3, 4.0e-3):
+        b = Bearing(grooves=Grooves(depth=depth))
+        _, st = solve_equilibrium(b, OperatingPoint.from_rpm(4050.0, 400.0))
+        out.append(st.viscous_friction())
+    assert out[0] > 0.0
+    assert out[1] == pytest.approx(out[0], rel=GROOVE_FRICTION_RTOL)
