@@ -51,6 +51,8 @@ SPEED_STAGES = 4
 SPEED_RATIO_MIN = 1.05
 SPEED_STAGE_ITERATIONS = 12
 DIRECT_ITERATIONS = 20
+# Fractions of the load of the continuation that rescues a failed cold start (solve_equilibrium).
+LOAD_STAGES = (0.5, 0.75, 0.9)
 
 
 def ocvirk_guess(bearing: Bearing, op: OperatingPoint) -> np.ndarray:
@@ -193,6 +195,12 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
                       problem: FilmProblem | None = None) -> tuple[Equilibrium, FilmState]:
     """Find the journal position where film + contact forces balance the load W.
 
+    From no guess, a start that fails is retried by continuation in load: the same speed at
+    ``LOAD_STAGES`` of W, each warm-started from the one before (heavy mixed points, where the
+    Newton path from the Ocvirk start meets a film solve that does not converge; seen on coarse
+    grids, e.g. 64 × 15 at 6.7 kN, 179 r/min). Only a failure of that as well is raised, as
+    the direct attempt's error.
+
     Parameters
     ----------
     bearing : Bearing
@@ -213,6 +221,25 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
         With the last :class:`Equilibrium` (``success=False``) as ``reached``.
     """
     pr = problem if problem is not None else FilmProblem(bearing)
+    try:
+        return _solve_from(bearing, op, guess, pr)
+    except EquilibriumConvergenceError:
+        if guess is None and op.load > 0.0:
+            logger.info("equilibrium at W=%g N, speed=%g rad/s: no convergence from the cold start, "
+                        "continuation in load", op.load, op.speed)
+            try:
+                last = None
+                for f in LOAD_STAGES:
+                    last = _solve_from(bearing, OperatingPoint(f * op.load, op.speed), last, pr)[0]
+                return _solve_from(bearing, op, last, pr)
+            except EquilibriumConvergenceError:
+                pass
+        raise
+
+
+def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
+                pr: FilmProblem) -> tuple[Equilibrium, FilmState]:
+    """One attempt of :func:`solve_equilibrium` from ``guess`` (or the cold start)."""
     C = bearing.geometry.clearance
     W = op.load
     tol = bearing.tolerances.force

@@ -11,6 +11,7 @@ import pytest
 from solver import (
     Bearing,
     EquilibriumConvergenceError,
+    Grid,
     InputError,
     OperatingPoint,
     Tolerances,
@@ -75,6 +76,25 @@ def test_point_result_fields(default_problem):
     assert r.seconds > 0
     assert e.iterations >= 1
     assert e.reynolds_iterations >= e.iterations
+
+
+def test_failed_cold_start_is_rescued_by_load_continuation():
+    """64 × 15 (a coarse grid) at 6712 N, 178.7 r/min: the Newton path from the cold start meets
+    a film solve that does not converge; the continuation in load inside ``solve_equilibrium``
+    (half, three quarters, nine tenths of W, then W) reaches the balance. If the direct attempt
+    ever converges here, this point no longer tests the fallback: choose another."""
+    from solver.equilibrium import _solve_from
+    from solver.reynolds import FilmProblem
+
+    b = Bearing(grid=Grid(64, 15))
+    op = OperatingPoint.from_rpm(6712.14, 178.70)
+    pr = FilmProblem(b)
+    with pytest.raises(EquilibriumConvergenceError):
+        _solve_from(b, op, None, pr)
+    eq, st = solve_equilibrium(b, op, problem=pr)
+    assert eq.success
+    assert eq.residual <= FORCE_TOL
+    assert st.success
 
 
 def test_failure_raises_typed_error_with_what_it_reached():
