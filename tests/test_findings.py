@@ -58,8 +58,8 @@ def test_larger_roughness_raises_risk(load, rpm):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "measured: λ_max falls with C (6000 N, 400 r/min: +23.4, −13.5, −60.6 1/s at C = 0.08, 0.10, "
-    "0.12 mm). A larger clearance here lowers the contact fraction (0.115 → 0.045): the Winkler "
+    "measured: λ_max falls with C (6000 N, 400 r/min: +7.6, −46.5, −73.5 1/s at C = 0.08, 0.10, "
+    "0.12 mm). A larger clearance here lowers the contact fraction (0.070 → 0.032): the Winkler "
     "bush and the film carry the load at a larger h_min/σ, and k_c falls faster than the film "
     "damping; the paper's trend needs its k_c, ~10× ours at Table 3 (docs/validation.md)."))
 @pytest.mark.parametrize(("load", "rpm"), [(6000.0, 400.0)])
@@ -70,8 +70,8 @@ def test_larger_clearance_raises_risk(load, rpm):
 
 @pytest.mark.parametrize(("load", "rpm"), [(6000.0, 400.0), (4000.0, 100.0)])
 def test_wider_grooves_raise_risk(load, rpm):
-    """Widths 6°, 10.5°, 15°: steps of ≥ 2 grid cells (2.25° each); narrower changes are not
-    resolved because groove edges are snapped to the node grid (docs/validation.md)."""
+    """Widths 6°, 10.5°, 15° (steps of 2 grid cells of 2.25°; the groove edges sit at their true
+    angle, so narrower steps are resolved as well: tests/test_mesh.py)."""
     lam = _lams("grooves.width_deg", (6.0, 10.5, 15.0), load, rpm)
     assert np.all(np.diff(lam) > 0)
 
@@ -80,11 +80,11 @@ LOADS = (500.0, 1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0, 7000.0, 8000.0)
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "measured at 100 r/min with the passive bush row (the default): λ_max = −36.8, −11.4, −4.5, "
-    "−3.5, −2.8, −0.0, +2.3, +3.4, +3.4 1/s for 500…8000 N: weakly unstable from 6 kN upwards, "
+    "measured at 100 r/min with the passive bush row (the default): λ_max = −36.4, −11.6, −4.7, "
+    "−3.7, −2.9, −0.2, +2.2, +3.2, +3.2 1/s for 500…8000 N: weakly unstable from 6 kN upwards, "
     "not only in an intermediate range; the film damping does not close the zone at high load. "
-    "With Eq. 31's row it is +47 … +3977 1/s there: our k_c (4.8e9 N/m at 8 kN) approaches k_s "
-    "(5.18e9 N/m), and k_s − k_c cosφ nearly vanishes."))
+    "With Eq. 31's row it is +2.4, +665, +3474 1/s at 6, 7, 8 kN: our k_c (6.5e9 N/m at 8 kN) "
+    "exceeds k_s (5.18e9 N/m), and k_s − k_c cosφ < 0 makes the bush diverge."))
 def test_instability_only_at_intermediate_load():
     lam = _loads_line(LOADS, 100.0)
     unstable = np.flatnonzero(lam > 0)
@@ -117,10 +117,10 @@ def test_critical_speed_exists_below_liftoff(fig16_scans):
 
 @pytest.mark.xfail(strict=True, reason=(
     "measured with the passive bush row (the default, docs/model.md §7), μ_c = 0.2, 160 × 41: "
-    "critical speed 82.2 r/min at 2025 N and 79.2 r/min at 4050 N (lift-off 459 and 882 r/min), "
+    "critical speed 81.9 r/min at 2025 N and 77.4 r/min at 4050 N (lift-off 457 and 875 r/min), "
     "both loads weakly unstable (λ_max +0.6 … +4 1/s) below ~90 r/min. With Eq. 31's row it rises, "
-    "18.8 → 49.6 r/min, but at 4050 N only because k_c cos φ > k_s there makes the bush diverge "
-    "without friction (λ_max = +4031 1/s at 10 r/min). Our k_c is 3–10× below the paper's "
+    "18.1 → 49.7 r/min, but at 4050 N only because k_c cos φ > k_s there makes the bush diverge "
+    "without friction (λ_max = +4047 1/s at 10 r/min). Our k_c is 3–10× below the paper's "
     "(docs/validation.md §14)."))
 def test_critical_speed_rises_with_load(fig16_scans):
     low, high = fig16_scans
@@ -144,9 +144,9 @@ def test_hydrodynamic_lambda_nearly_independent_of_speed():
 
 @pytest.mark.xfail(strict=True, reason=(
     "measured on the rig preset (bonded-layer bush, passive bush row; 64 × 15 grid) at 10, 63, "
-    "400 r/min: λ_max = +0.07, +0.45, +3.5 1/s at 5.12 kN (μ_c = 0.298) and +0.03, +0.26, +2.14 "
+    "400 r/min: λ_max = +0.07, +0.43, +3.5 1/s at 5.12 kN (μ_c = 0.298) and +0.02, +0.25, +2.11 "
     "at 7.68 kN (μ_c = 0.271): weakly unstable at every speed and rising with speed, no critical "
-    "speed (Winkler bush: +0.01 … +1.4). With Eq. 31's row the rig diverged at +7900 1/s "
+    "speed (Winkler bush: +0.008 … +1.4). With Eq. 31's row the rig diverged at +7900 1/s "
     "(k_c ≫ k_s = 2.2e7 N/m). The rig's masses, hardness and asperity data are [A] guesses "
     "(docs/model.md §10)."))
 def test_rig_noise_stops_above_a_critical_speed_rising_with_pressure():
