@@ -51,8 +51,11 @@ SPEED_STAGES = 4
 SPEED_RATIO_MIN = 1.05
 SPEED_STAGE_ITERATIONS = 12
 DIRECT_ITERATIONS = 20
-# Fractions of the load of the continuation that rescues a failed cold start (solve_equilibrium).
-LOAD_STAGES = (0.5, 0.75, 0.9)
+# Continuation in load that rescues a failed cold start (_load_continuation): first stage as a
+# fraction of W, smallest step, most stages (each a warm-started equilibrium, ~1 iteration).
+LOAD_FIRST_STAGE = 0.5
+LOAD_MIN_STEP = 1.0 / 64.0
+LOAD_MAX_STAGES = 16
 
 
 def ocvirk_guess(bearing: Bearing, op: OperatingPoint) -> np.ndarray:
@@ -195,11 +198,11 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
                       problem: FilmProblem | None = None) -> tuple[Equilibrium, FilmState]:
     """Find the journal position where film + contact forces balance the load W.
 
-    From no guess, a start that fails is retried by continuation in load: the same speed at
-    ``LOAD_STAGES`` of W, each warm-started from the one before (heavy mixed points, where the
-    Newton path from the Ocvirk start meets a film solve that does not converge; seen on coarse
-    grids, e.g. 64 × 15 at 6.7 kN, 179 r/min). Only a failure of that as well is raised, as
-    the direct attempt's error.
+    From no guess, a start that fails is retried by continuation in load (:func:`_load_continuation`):
+    heavy mixed points, where the Newton path from the Ocvirk start meets a film solve that does
+    not converge (the active set cycles where the film is below its gap floor; seen on coarse
+    grids, e.g. 64 × 15 at 6.7 kN, 179 r/min, and with 31.5° grooves at 4050 N, 400 r/min). Only
+    a failure of that as well is raised, as the direct attempt's error.
 
     Parameters
     ----------
@@ -228,13 +231,37 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
             logger.info("equilibrium at W=%g N, speed=%g rad/s: no convergence from the cold start, "
                         "continuation in load", op.load, op.speed)
             try:
-                last = None
-                for f in LOAD_STAGES:
-                    last = _solve_from(bearing, OperatingPoint(f * op.load, op.speed), last, pr)[0]
-                return _solve_from(bearing, op, last, pr)
+                return _load_continuation(bearing, op, pr)
             except EquilibriumConvergenceError:
                 pass
         raise
+
+
+def _load_continuation(bearing: Bearing, op: OperatingPoint,
+                       pr: FilmProblem) -> tuple[Equilibrium, FilmState]:
+    """The balance at W reached from a cold solve at a fraction of it, in adaptive load steps.
+
+    The first stage is ``LOAD_FIRST_STAGE`` W from the cold start; each next one adds the step
+    and warm-starts from the last balance; a failed stage halves the step (down to
+    ``LOAD_MIN_STEP``), a successful one doubles it. At most ``LOAD_MAX_STAGES`` stages.
+    """
+    f, step, last, result = 0.0, LOAD_FIRST_STAGE, None, None
+    for _ in range(LOAD_MAX_STAGES):
+        fn = min(1.0, f + step)
+        try:
+            result = _solve_from(bearing, OperatingPoint(fn * op.load, op.speed), last, pr)
+        except EquilibriumConvergenceError:
+            step *= 0.5
+            if step < LOAD_MIN_STEP:
+                raise
+            continue
+        f, last = fn, result[0]
+        if f >= 1.0:
+            return result
+        step = 2.0 * step
+    raise EquilibriumConvergenceError(
+        f"equilibrium at W={op.load:g} N, speed={op.speed:g} rad/s: load continuation stopped at "
+        f"{f:.3g} W", LOAD_MAX_STAGES, math.nan)
 
 
 def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,

@@ -12,6 +12,7 @@ from solver import (
     Bearing,
     EquilibriumConvergenceError,
     Grid,
+    Grooves,
     InputError,
     OperatingPoint,
     Tolerances,
@@ -78,16 +79,21 @@ def test_point_result_fields(default_problem):
     assert e.reynolds_iterations >= e.iterations
 
 
-def test_failed_cold_start_is_rescued_by_load_continuation():
-    """64 × 15 (a coarse grid) at 6712 N, 178.7 r/min: the Newton path from the cold start meets
-    a film solve that does not converge; the continuation in load inside ``solve_equilibrium``
-    (half, three quarters, nine tenths of W, then W) reaches the balance. If the direct attempt
-    ever converges here, this point no longer tests the fallback: choose another."""
+@pytest.mark.parametrize(("overrides", "load", "rpm"), [
+    ({"grid": Grid(64, 15)}, 6712.14, 178.70),  # a coarse grid
+    # Fig. 15's widest grooves: ~30 s, most of it the failing direct attempt
+    pytest.param({"grooves": Grooves(width=math.radians(31.5))}, 4050.0, 400.0, marks=pytest.mark.slow),
+])
+def test_failed_cold_start_is_rescued_by_load_continuation(overrides, load, rpm):
+    """Heavy mixed points where the Newton path from the cold start meets a film solve that does
+    not converge; the continuation in load inside ``solve_equilibrium`` (adaptive steps from
+    half of W) reaches the balance. If the direct attempt ever converges at one of them, that
+    point no longer tests the fallback: choose another."""
     from solver.equilibrium import _solve_from
     from solver.reynolds import FilmProblem
 
-    b = Bearing(grid=Grid(64, 15))
-    op = OperatingPoint.from_rpm(6712.14, 178.70)
+    b = Bearing(**overrides)
+    op = OperatingPoint.from_rpm(load, rpm)
     pr = FilmProblem(b)
     with pytest.raises(EquilibriumConvergenceError):
         _solve_from(b, op, None, pr)
