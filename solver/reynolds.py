@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import logging
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -56,6 +57,20 @@ _GAUSS_W = 0.5 * _GAUSS_W
 MAX_FILM_CHANGE = 0.5
 
 
+@dataclass(eq=False)
+class _Profile:
+    """A film's axial-flux profile at the Gauss points (``FilmProblem._profile``): the gaps
+    ``hq`` [m], the weight φ_p h³ and its h-derivative, their Gauss sum per interval, the
+    weighted mean position t̄, and the contact table at ``hq`` (filled on first use)."""
+
+    hq: np.ndarray
+    w: np.ndarray
+    dw: np.ndarray
+    den: np.ndarray
+    frac: np.ndarray
+    vals: np.ndarray | None = None
+
+
 def _hold_ruptured(cav, diag, J, Ge, Gv) -> None:
     """Make the ruptured rows read ``d·p = 0`` (identity rows scaled by d, no sensitivities)."""
     J[cav] = 0.0
@@ -79,6 +94,7 @@ class FilmProblem:
         self.table: ContactTable = build_contact_table(bearing)
         self.influence: InfluenceOperator | None = None
         self._ifm_stencil_pattern = None  # CSR pattern of ∂R/∂h (solver.film_ifm), built on first use
+        self._profile_cache: tuple[np.ndarray, _Profile] | None = None  # last film (FilmProblem._profile)
         if bearing.bush.deformation == "ifm":
             b, geo = bearing.bush, bearing.geometry
             self.influence = influence_operator(b.modulus, b.poisson, b.thickness, geo.radius,
@@ -148,11 +164,11 @@ class FilmProblem:
         """
         g = self.grid
         t = _GAUSS_T[None, None, :]
-        hl, hr = h[:, :-1, None], h[:, 1:, None]
-        hq = hl + t * (hr - hl)
-        vals = table_eval(self.table, hq)
-        w, dw = self._profile_weight(hq)
-        den = np.einsum("ijk,k->ij", w, _GAUSS_W)
+        prof = self._profile(h)
+        w, dw, den = prof.w, prof.dw, prof.den
+        if prof.vals is None:
+            prof.vals = table_eval(self.table, prof.hq)
+        vals = prof.vals
         if which == 1:
             dq = dh[:, :-1, None] + t * (dh[:, 1:, None] - dh[:, :-1, None])
             num = np.einsum("ijk,k->ij", vals[0] * w, _GAUSS_W)
@@ -187,11 +203,8 @@ class FilmProblem:
         """
         g = self.grid
         t = _GAUSS_T[None, None, :]
-        hl, hr = h[:, :-1, None], h[:, 1:, None]
-        hq = hl + t * (hr - hl)
-        w, dw = self._profile_weight(hq)
-        den = np.einsum("ijk,k->ij", w, _GAUSS_W)
-        frac = np.einsum("ijk,k->ij", w * t, _GAUSS_W) / den
+        prof = self._profile(h)
+        dw, den, frac = prof.dw, prof.den, prof.frac
         if dp is None:
             mean = p[:, :-1] + (p[:, 1:] - p[:, :-1]) * frac
         else:
@@ -201,6 +214,25 @@ class FilmProblem:
             mean = dp[:, :-1] + (dp[:, 1:] - dp[:, :-1]) * frac + (p[:, 1:] - p[:, :-1]) * dfrac
         cols = g.dy * mean.sum(axis=1)
         return 2.0 * cols if g.mirror else cols
+
+    def _profile(self, h: np.ndarray) -> _Profile:
+        """The axial-flux profile of film ``h`` at the Gauss points of every axial interval.
+
+        Cached for the last film seen (compared by value): the equilibrium's force, its Jacobian
+        and k_c integrate over the same film three to six times, and the table and weights are
+        most of the cost of each integral.
+        """
+        c = self._profile_cache
+        if c is not None and c[0].shape == h.shape and np.array_equal(c[0], h):
+            return c[1]
+        t = _GAUSS_T[None, None, :]
+        hl, hr = h[:, :-1, None], h[:, 1:, None]
+        hq = hl + t * (hr - hl)
+        w, dw = self._profile_weight(hq)
+        den = np.einsum("ijk,k->ij", w, _GAUSS_W)
+        prof = _Profile(hq=hq, w=w, dw=dw, den=den, frac=np.einsum("ijk,k->ij", w * t, _GAUSS_W) / den)
+        self._profile_cache = (np.array(h, copy=True), prof)
+        return prof
 
     def _profile_weight(self, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The axial conductance φ_p h³ (its 12 η dropped) and its h-derivative, at film ``h``.
