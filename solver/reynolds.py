@@ -193,6 +193,8 @@ class FilmProblem:
         its rise close to the end row, which the trapezoid misses (at 8000 N, 100 r/min on
         160 × 41 the film force is 0.6 % low with it, 0.1 % with the profile, against 161 axial
         nodes; docs/validation.md §3). Over the full width (the mirrored half counted twice).
+        With the influence bush, whose gap does not follow the local pressure alone, the
+        trapezoid rule.
 
         Parameters
         ----------
@@ -202,6 +204,13 @@ class FilmProblem:
             A change of the pressure [Pa] and of the film [m] along which to differentiate.
         """
         g = self.grid
+        if self.influence is not None:
+            # p linear in h needs dh = α dp, the local bush: with the bonded layer the gap also
+            # moves with the pressure elsewhere, and the trapezoid rule converges better (k_ξξ
+            # on 160 × 41 against 320 × 81: +0.88 / −0.07 % at 2500 / 8000 N, against +1.33 /
+            # +2.12 % with the profile; docs/validation.md §3).
+            f = p if dp is None else dp
+            return f @ g.weights
         t = _GAUSS_T[None, None, :]
         prof = self._profile(h)
         dw, den, frac = prof.dw, prof.den, prof.frac
