@@ -191,7 +191,7 @@ class FilmProblem:
         the position t ∈ [0, 1] on the straight segment in h. With h_l = h_r (rigid bush) t̄ = 1/2,
         the trapezoid rule. Where it matters: at a free end the film closes and p climbs most of
         its rise close to the end row, which the trapezoid misses (at 8000 N, 100 r/min on
-        160 × 41 the film force is 0.6 % low with it, 0.1 % with the profile, against 161 axial
+        160 × 41 the film force is 0.6 % low with it, 0.2 % with the profile, against 161 axial
         nodes; docs/validation.md §3). Over the full width (the mirrored half counted twice).
         With the influence bush, whose gap does not follow the local pressure alone, the
         trapezoid rule.
