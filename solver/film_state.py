@@ -10,7 +10,6 @@ solves the film equation.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -18,6 +17,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from . import flow_factors as ff
 from .errors import ReynoldsConvergenceError
 from .results import FilmSolution
 
@@ -188,9 +188,7 @@ class FilmState:
         pr = self.problem
         if not pr.table.active:
             return 0.0
-        cols = pr.contact_columns(self.h, 2)
-        scale = pr.bearing.geometry.radius * (2 * math.pi / pr.grid.n_theta)
-        return float(scale * np.dot(pr.grid.cell_width, cols))
+        return pr.bore_integral(pr.contact_columns(self.h, 2))
 
     def viscous_friction(self) -> float:
         """Viscous friction force of the film on the journal, opposing rotation [N].
@@ -207,14 +205,10 @@ class FilmState:
         central difference across the edge, times the groove's depth, gave it −1.4 N of the
         −1.2 N Poiseuille total at 4050 N, 400 r/min.
         """
-        from . import flow_factors as ff
-
         pr = self.problem
         g = pr.grid
-        R = pr.bearing.geometry.radius
         h = np.maximum(self.h, pr.h_floor)
-        dtheta = 2.0 * math.pi / g.n_theta
-        couette = pr.bearing.lubricant.viscosity * self.speed * R / h
+        couette = pr.bearing.lubricant.viscosity * self.speed * pr.bearing.geometry.radius / h
         cond = ff.poiseuille_content(self.h, pr.h_floor, pr.sigma, pr.rough)[0]
         a = g.face_weight[:, None]
         hE, pE, cE = (np.roll(x, -1, axis=0) for x in (h, self.p, cond))
@@ -222,7 +216,7 @@ class FilmState:
         pb = np.where(den > 0.0, (cond * (1.0 - a) * self.p + cE * a * pE) / np.where(den > 0.0, den, 1.0),
                       0.5 * (self.p + pE))  # the pressure at the step, by flux continuity
         poiseuille = 0.5 * (h * (pb - self.p) + hE * (pE - pb))  # ∫ (h/2) dp over each interval
-        return float(R * dtheta * np.dot(g.cell_width, couette @ g.weights) + np.sum(poiseuille @ g.weights))
+        return pr.bore_integral(couette @ g.weights) + float(np.sum(poiseuille @ g.weights))
 
     def solution(self) -> FilmSolution:
         """Public record of this film (fields on the full width)."""

@@ -71,6 +71,13 @@ class _Profile:
     vals: np.ndarray | None = None
 
 
+def _at_gauss(x: np.ndarray) -> np.ndarray:
+    """A nodal field (n_theta, rows) on the straight segment of each axial interval at the Gauss
+    points, (n_theta, rows − 1, CONTACT_GAUSS_POINTS)."""
+    t = _GAUSS_T[None, None, :]
+    return x[:, :-1, None] + t * (x[:, 1:, None] - x[:, :-1, None])
+
+
 def _hold_ruptured(cav, diag, J, Ge, Gv) -> None:
     """Make the ruptured rows read ``d·p = 0`` (identity rows scaled by d, no sensitivities)."""
     J[cav] = 0.0
@@ -91,6 +98,9 @@ class FilmProblem:
     def __init__(self, bearing: Bearing) -> None:
         self.bearing = bearing
         self.grid: FilmGrid = make_grid(bearing)
+        # θ quadrature weights R_B Δθ w_i [m]: each column over its cell's width (FilmGrid.cell_width)
+        dtheta = 2.0 * math.pi / self.grid.n_theta
+        self.theta_weights = bearing.geometry.radius * dtheta * self.grid.cell_width
         self.table: ContactTable = build_contact_table(bearing)
         self.influence: InfluenceOperator | None = None
         self._ifm_stencil_pattern = None  # CSR pattern of ∂R/∂h (solver.film_ifm), built on first use
@@ -162,23 +172,20 @@ class FilmProblem:
         twice). Inside each axial interval the film follows the profile of the 1-D axial flux
         (see :meth:`_profile_weight`), not a straight line between the rows.
         """
-        g = self.grid
-        t = _GAUSS_T[None, None, :]
         prof = self._profile(h)
         w, dw, den = prof.w, prof.dw, prof.den
         if prof.vals is None:
             prof.vals = table_eval(self.table, prof.hq)
         vals = prof.vals
         if which == 1:
-            dq = dh[:, :-1, None] + t * (dh[:, 1:, None] - dh[:, :-1, None])
+            dq = _at_gauss(dh)
             num = np.einsum("ijk,k->ij", vals[0] * w, _GAUSS_W)
             dnum = np.einsum("ijk,k->ij", (vals[1] * w + vals[0] * dw) * dq, _GAUSS_W)
             dden = np.einsum("ijk,k->ij", dw * dq, _GAUSS_W)
             mean = dnum / den - num * dden / den**2
         else:
             mean = np.einsum("ijk,k->ij", vals[which] * w, _GAUSS_W) / den
-        cols = g.dy * mean.sum(axis=1)
-        return 2.0 * cols if g.mirror else cols
+        return self._axial_sum(mean)
 
     def film_columns(self, p: np.ndarray, h: np.ndarray, dp: np.ndarray | None = None,
                      dh: np.ndarray | None = None) -> np.ndarray:
@@ -217,12 +224,17 @@ class FilmProblem:
         if dp is None:
             mean = p[:, :-1] + (p[:, 1:] - p[:, :-1]) * frac
         else:
-            dq = dh[:, :-1, None] + t * (dh[:, 1:, None] - dh[:, :-1, None])
+            dq = _at_gauss(dh)
             dfrac = (np.einsum("ijk,k->ij", dw * dq * t, _GAUSS_W)
                      - frac * np.einsum("ijk,k->ij", dw * dq, _GAUSS_W)) / den
             mean = dp[:, :-1] + (dp[:, 1:] - dp[:, :-1]) * frac + (p[:, 1:] - p[:, :-1]) * dfrac
-        cols = g.dy * mean.sum(axis=1)
-        return 2.0 * cols if g.mirror else cols
+        return self._axial_sum(mean)
+
+    def _axial_sum(self, mean: np.ndarray) -> np.ndarray:
+        """Per θ column, the sum over the axial intervals of their means times Δy, over the full
+        width (the mirrored half counted twice)."""
+        cols = self.grid.dy * mean.sum(axis=1)
+        return 2.0 * cols if self.grid.mirror else cols
 
     def _profile(self, h: np.ndarray) -> _Profile:
         """The axial-flux profile of film ``h`` at the Gauss points of every axial interval.
@@ -235,8 +247,7 @@ class FilmProblem:
         if c is not None and c[0].shape == h.shape and np.array_equal(c[0], h):
             return c[1]
         t = _GAUSS_T[None, None, :]
-        hl, hr = h[:, :-1, None], h[:, 1:, None]
-        hq = hl + t * (hr - hl)
+        hq = _at_gauss(h)
         w, dw = self._profile_weight(hq)
         den = np.einsum("ijk,k->ij", w, _GAUSS_W)
         prof = _Profile(hq=hq, w=w, dw=dw, den=den, frac=np.einsum("ijk,k->ij", w * t, _GAUSS_W) / den)
@@ -277,10 +288,13 @@ class FilmProblem:
         Each column counts over its cell's width (``FilmGrid.cell_width``: to the true groove edge
         next to a groove).
         """
-        g = self.grid
-        scale = -self.bearing.geometry.radius * (2.0 * math.pi / g.n_theta)
-        wc = cols * g.cell_width
-        return scale * np.array([np.dot(wc, g.cos), np.dot(wc, g.sin)])
+        wc = cols * self.theta_weights
+        return -np.array([np.dot(wc, self.grid.cos), np.dot(wc, self.grid.sin)])
+
+    def bore_integral(self, cols: np.ndarray) -> float:
+        """∫ f dA over the bore [·m²] from the axial integrals ∫ f dy of each θ column (each over
+        its cell's width, as in :meth:`bore_force`)."""
+        return float(np.dot(self.theta_weights, cols))
 
     def nonlocal_deformation(self, q: np.ndarray) -> np.ndarray:
         """(A − α I) q: the non-local part of the influence-bush deformation [m]."""
