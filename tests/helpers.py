@@ -47,3 +47,23 @@ def ocvirk(eps: float, R: float, L: float, C: float, eta: float, w: float):
         [bxy, 2 * math.pi * h0 * (pi2 * (1 - eps**2) ** 2 + 48 * eps**2) / (eps * s)],
     ])
     return W, att, K, B
+
+
+def axial_flux_profile(hl: float, hr: float, sigma: float, points: int = 20001):
+    """The film across one axial interval of the local bush, built from the flux, independently
+    of the solver's quadrature: with dh = α dp and a constant flux q = −φ_p h³/(12 η) ∂p/∂y,
+    Φ(h) = ∫ φ_p h³ dh is linear in y. Φ by the trapezoid rule on ``points`` gaps from ``hl`` to
+    ``hr`` [m], inverted by interpolation.
+
+    Returns
+    -------
+    y, h : ndarray
+        ``points`` positions on [0, 1] (the interval's fraction) and the film there [m].
+    """
+    from solver.flow_factors import pressure_factor
+
+    hh = np.linspace(hl, hr, points)
+    g = pressure_factor(hh / sigma)[0] * hh**3
+    phi = np.concatenate([[0.0], np.cumsum(0.5 * (g[1:] + g[:-1]) * np.diff(hh))])
+    y = np.linspace(0.0, 1.0, points)
+    return y, np.interp(y, phi / phi[-1], hh)

@@ -10,6 +10,8 @@ import pytest
 from solver import Bearing, asperity_load, asperity_stiffness, build_contact_table
 from solver.contact import AsperityModel, rough_surface_integrals, table_eval
 
+from .helpers import axial_flux_profile
+
 # Kogut & Etsion (2003) fits meet at the regime bounds only approximately; the jumps implied by
 # their published constants are computed in the test from those constants (not from the code)
 # and must be small: at most these (3.0 %, 2.1 %, 10.6 % in load; 2.2 %, 11.0 %, 12.7 % in stiffness).
@@ -189,8 +191,6 @@ def test_contact_profile_follows_the_axial_flux(default_problem):
     20 001 gaps, inverted by interpolation, and ∫ p_c(h(y)) dy by the trapezoid rule on 20 001
     points of y, for an end interval whose film rises from 1.5 σ to 3.3 σ (the 4050 N lift-off).
     """
-    from solver.flow_factors import pressure_factor
-
     pr = default_problem
     s = pr.bearing.surface.roughness
     hl, hr = 1.5 * s, 3.3 * s
@@ -199,11 +199,7 @@ def test_contact_profile_follows_the_axial_flux(default_problem):
     cols = pr.contact_columns(h, 0)
     fac = 2.0 if pr.grid.mirror else 1.0
     first = cols[0] / (fac * pr.grid.dy) - (pr.grid.rows - 2) * table_eval(pr.table, np.array(hr))[0]
-    hh = np.linspace(hl, hr, 20001)
-    g = pressure_factor(hh / s)[0] * hh**3
-    phi = np.concatenate([[0.0], np.cumsum(0.5 * (g[1:] + g[:-1]) * np.diff(hh))])
-    y = np.linspace(0.0, 1.0, 20001)
-    hy = np.interp(y, phi / phi[-1], hh)
+    y, hy = axial_flux_profile(hl, hr, s)
     ref = np.trapezoid(table_eval(pr.table, hy)[0], y)
     assert first == pytest.approx(ref, rel=PROFILE_RTOL)
     # and it is far from the straight line in y it replaces (the reason for it)

@@ -22,6 +22,8 @@ import pytest
 from solver import Bearing, Bush, Grid, OperatingPoint, solve_point
 from solver.geometry import make_grid
 
+from .helpers import axial_flux_profile
+
 # Land widths are sums of face shares: exact to round-off.
 WIDTH_ATOL = 1e-12
 # The profile integral against the profile built by 20 001-point trapezoid rules (their error).
@@ -65,8 +67,6 @@ def test_pressure_profile_follows_the_axial_flux(default_problem):
     20 001 gaps, linear in y, inverted by interpolation; p = (h − h_l)/α from dh = α dp; ∫ p dy by
     the trapezoid rule on 20 001 points of y.
     """
-    from solver.flow_factors import pressure_factor
-
     pr = default_problem
     s = pr.bearing.surface.roughness
     hl, hr = 1.5 * s, 3.3 * s
@@ -79,11 +79,7 @@ def test_pressure_profile_follows_the_axial_flux(default_problem):
     cols = pr.film_columns(p, h)
     fac = 2.0 if pr.grid.mirror else 1.0
     first = cols[0] / (fac * pr.grid.dy) - (pr.grid.rows - 2) * pr_end
-    hh = np.linspace(hl, hr, 20001)
-    g = pressure_factor(hh / s)[0] * hh**3
-    phi = np.concatenate([[0.0], np.cumsum(0.5 * (g[1:] + g[:-1]) * np.diff(hh))])
-    y = np.linspace(0.0, 1.0, 20001)
-    hy = np.interp(y, phi / phi[-1], hh)
+    y, hy = axial_flux_profile(hl, hr, s)
     ref = np.trapezoid((hy - hl) / alpha, y)
     assert first == pytest.approx(ref, rel=PROFILE_RTOL)
     # and the trapezoid rule it replaces is far off there (the reason for it)
