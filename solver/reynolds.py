@@ -98,9 +98,9 @@ class FilmProblem:
     def __init__(self, bearing: Bearing) -> None:
         self.bearing = bearing
         self.grid: FilmGrid = make_grid(bearing)
-        # θ quadrature weights R_B Δθ w_i [m]: each column over its cell's width (FilmGrid.cell_width)
-        dtheta = 2.0 * math.pi / self.grid.n_theta
-        self.theta_weights = bearing.geometry.radius * dtheta * self.grid.cell_width
+        # θ quadrature: R_B Δθ [m] times each column's cell width (FilmGrid.cell_width), kept as
+        # two factors so that every bore integral multiplies in the same order (bore_force)
+        self.theta_step = bearing.geometry.radius * (2.0 * math.pi / self.grid.n_theta)
         self.table: ContactTable = build_contact_table(bearing)
         self.influence: InfluenceOperator | None = None
         self._ifm_stencil_pattern = None  # CSR pattern of ∂R/∂h (solver.film_ifm), built on first use
@@ -288,13 +288,14 @@ class FilmProblem:
         Each column counts over its cell's width (``FilmGrid.cell_width``: to the true groove edge
         next to a groove).
         """
-        wc = cols * self.theta_weights
-        return -np.array([np.dot(wc, self.grid.cos), np.dot(wc, self.grid.sin)])
+        g = self.grid
+        wc = cols * g.cell_width
+        return -self.theta_step * np.array([np.dot(wc, g.cos), np.dot(wc, g.sin)])
 
     def bore_integral(self, cols: np.ndarray) -> float:
         """∫ f dA over the bore [·m²] from the axial integrals ∫ f dy of each θ column (each over
         its cell's width, as in :meth:`bore_force`)."""
-        return float(np.dot(self.theta_weights, cols))
+        return float(self.theta_step * np.dot(self.grid.cell_width, cols))
 
     def nonlocal_deformation(self, q: np.ndarray) -> np.ndarray:
         """(A − α I) q: the non-local part of the influence-bush deformation [m]."""
