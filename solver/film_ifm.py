@@ -198,7 +198,7 @@ def two_block_solve(problem, lu, jh, factor, dpc, cav, r_phi, r_psi, rtol):
 def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
     """Newton–Krylov film solve with the influence-coefficient bush; returns a FilmState."""
     from ._contact_jit import MAX_LOCAL_ITERATIONS
-    from .reynolds import FilmState, _hold_ruptured
+    from .reynolds import FilmState, _hold_ruptured, negative_pressure, returned_pressure
 
     g = problem.grid
     nt, nu, rows = g.n_theta, g.unknown_rows, g.rows
@@ -228,7 +228,7 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
         scale = float(src.max())
         res_phi = float(np.abs(phi).max()) / scale if scale > 0.0 else (math.inf if np.any(p) else 0.0)
         res_psi = float(np.abs(psi).max()) / hs
-        res = max(res_phi, res_psi)
+        res = max(res_phi, res_psi, negative_pressure(p[:, 1:1 + nu], cav))
         merit = (float(np.linalg.norm(phi)) / scale if scale > 0 else 0.0) + float(np.linalg.norm(psi)) / hs
         logger.debug("  ifm it %d: res_phi %.3g res_psi %.3g merit %.3g step %.3g cav %d", it, res_phi,
                      res_psi, merit, ls.step, int(np.count_nonzero(cav)))
@@ -275,7 +275,7 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
     jh = h_stencil(problem, p, h, factor, u_half, vel, J)
     _hold_ruptured(cav, diag, J, Ge, Gv)
     success = bool(res <= tol and worst <= MAX_LOCAL_ITERATIONS)
-    p_out = np.where(np.pad(cav, ((0, 0), (1, rows - 1 - nu))), 0.0, p)
+    p_out = returned_pressure(p, cav)
     logger.debug("ifm film: %d Newton, %d GMRES iterations, residual %.3g", it, gm_total, res)
     return FilmState(
         problem=problem, position=e, speed=float(speed), velocity=vel, p=p_out, h=h, pc=pc,

@@ -78,6 +78,32 @@ def _at_gauss(x: np.ndarray) -> np.ndarray:
     return x[:, :-1, None] + t * (x[:, 1:, None] - x[:, :-1, None])
 
 
+def negative_pressure(pu: np.ndarray, cav: np.ndarray) -> float:
+    """Deepest free-node pressure below zero, relative to the largest pressure [-].
+
+    The complementarity residual weighs each node by its diagonal, the film's conductance. Where
+    the film is below its gap floor that is tiny, and a free node can sit at −5 MPa with the
+    residual inside a loose tolerance (1e-2, 64 × 15, next to the contact). Counting this measure
+    in the residual keeps such an iterate from passing as converged.
+    """
+    free = pu[~cav]
+    low = float(free.min()) if free.size else 0.0
+    if low >= 0.0:
+        return 0.0
+    top = float(pu.max())
+    return -low / top if top > 0.0 else math.inf
+
+
+def returned_pressure(p: np.ndarray, cav: np.ndarray) -> np.ndarray:
+    """The film pressure as a FilmState holds it: 0 on ruptured nodes, never below 0 [Pa].
+
+    A free node of a converged solve may still read −1e-18 Pa (round-off), or down to
+    −tol · max p (``negative_pressure``); p ≥ 0 is the complementarity's own condition.
+    """
+    rows, nu = p.shape[1], cav.shape[1]
+    return np.maximum(np.where(np.pad(cav, ((0, 0), (1, rows - 1 - nu))), 0.0, p), 0.0)
+
+
 def _hold_ruptured(cav, diag, J, Ge, Gv) -> None:
     """Make the ruptured rows read ``d·p = 0`` (identity rows scaled by d, no sensitivities)."""
     J[cav] = 0.0
@@ -368,6 +394,7 @@ class FilmProblem:
             merit = float(np.linalg.norm(phi))
             # Without a Couette or squeeze source p = 0 solves the problem exactly.
             res = float(np.abs(phi).max()) / scale if scale > 0.0 else (math.inf if np.any(p) else 0.0)
+            res = max(res, negative_pressure(p[:, 1:1 + nu], cav))
             logger.debug("  film it %d: res %.3g merit %.3g step %.3g cav %d", it, res, merit, ls.step,
                          int(np.count_nonzero(cav)))
             if res <= tol or it >= maxit:
@@ -407,7 +434,7 @@ class FilmProblem:
         from ._contact_jit import MAX_LOCAL_ITERATIONS
 
         success = bool(res <= tol and worst <= MAX_LOCAL_ITERATIONS)
-        p_out = np.where(np.pad(cav, ((0, 0), (1, g.rows - 1 - nu))), 0.0, p)
+        p_out = returned_pressure(p, cav)
         return FilmState(
             problem=self, position=e, speed=float(speed), velocity=vel, p=p_out, h=h, pc=pc,
             dpc=dpc, factor=factor, jac=self._csc(J), ge=Ge.reshape(nt * nu, 2),

@@ -158,6 +158,31 @@ def test_unconverged_solve_is_flagged_and_raised(default_bearing, default_proble
     assert not info.value.reached.success
 
 
+LOOSE_TOL = 1e-2  # the widest Reynolds tolerance a configuration accepts (tolerances.reynolds)
+LOOSE_FORCE_RTOL = 0.05  # a success at 1e-2 must still give the film force of a tight solve
+
+
+@pytest.mark.parametrize("deformation", ["winkler", "ifm"])
+def test_loose_tolerance_never_passes_negative_pressures(deformation):
+    """Next to the contact (64 × 15, e = (1.05, 0.2) C) the film is below its gap floor and a
+    node's conductance is ~1e-12 of the source scale: a free node at −5 MPa used to sit inside a
+    1e-2 residual and the solve said success, with a film force a third of the tight solve's.
+    Now any success at the loose tolerance agrees with the tight solve, and p ≥ 0 always."""
+    from solver import Bush
+
+    b = Bearing(grid=Grid(64, 15), bush=Bush(deformation=deformation))
+    pr = FilmProblem(b)
+    C = b.geometry.clearance
+    loose = pr.solve((1.05 * C, 0.2 * C), 40.0, tol=LOOSE_TOL)
+    tight = pr.solve((1.05 * C, 0.2 * C), 40.0)
+    for st in (loose, tight):
+        assert st.p.min() >= 0.0
+    if loose.success:
+        assert tight.success
+        assert np.linalg.norm(loose.film_force) == pytest.approx(
+            np.linalg.norm(tight.film_force), rel=LOOSE_FORCE_RTOL)
+
+
 PETROFF_RTOL = 1e-6  # concentric smooth film: uniform h = C, no pressure, exact on any grid
 
 
