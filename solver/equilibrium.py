@@ -51,6 +51,13 @@ SPEED_STAGES = 4
 SPEED_RATIO_MIN = 1.05
 SPEED_STAGE_ITERATIONS = 12
 DIRECT_ITERATIONS = 20
+# A trial position of the balance search (warm from the last accepted one, or its cold restart)
+# gets TRIAL_ITERATIONS: a film solve that converges does so in 10–14 iterations, and one that
+# has not by 20 is almost always one that will not (on the heavy half of the Table 1 grid,
+# 4000–8000 N × 250–2000 r/min, 335 of 960 film solves failed and took 87 % of the iterations;
+# with this budget in place of the full 60 every point still converges, in 58 % fewer film
+# iterations). A failed trial halves the step, as before.
+TRIAL_ITERATIONS = 20
 # Continuation in load that rescues a failed cold start (_load_continuation): first stage as a
 # fraction of W, smallest step, most stages (each a warm-started equilibrium, ~1 iteration).
 LOAD_FIRST_STAGE = 0.5
@@ -327,7 +334,7 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
             dx *= MAX_STEP * C / n
         for _ in range(MAX_BACKTRACK + 1):
             trial = pr.solve(x + dx, op.speed, p0=st.p, s0=st.shift,
-                             max_iterations=DIRECT_ITERATIONS if dry else None)
+                             max_iterations=DIRECT_ITERATIONS if dry else TRIAL_ITERATIONS)
             total_film_its += trial.iterations
             if not trial.success and dry and op.speed != 0.0:
                 # The soft bush's film may stall from a neighbour's pressure (a few nodes at the
@@ -335,7 +342,7 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
                 trial, its = _film_with_speed_continuation(pr, x + dx, op.speed, st.shift)
                 total_film_its += its
             elif not trial.success:
-                trial = pr.solve(x + dx, op.speed)
+                trial = pr.solve(x + dx, op.speed, max_iterations=TRIAL_ITERATIONS)
                 total_film_its += trial.iterations
             r_t = _residual(trial, W)
             res_t = float(np.linalg.norm(r_t)) / W

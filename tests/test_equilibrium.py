@@ -81,8 +81,6 @@ def test_point_result_fields(default_problem):
 
 @pytest.mark.parametrize(("overrides", "load", "rpm"), [
     ({"grid": Grid(64, 15)}, 6712.14, 178.70),  # a coarse grid
-    # Fig. 15's widest grooves: ~30 s, most of it the failing direct attempt
-    pytest.param({"grooves": Grooves(width=math.radians(31.5))}, 4050.0, 400.0, marks=pytest.mark.slow),
 ])
 def test_failed_cold_start_is_rescued_by_load_continuation(overrides, load, rpm):
     """Heavy mixed points where the Newton path from the cold start meets a film solve that does
@@ -98,6 +96,22 @@ def test_failed_cold_start_is_rescued_by_load_continuation(overrides, load, rpm)
     with pytest.raises(EquilibriumConvergenceError):
         _solve_from(b, op, None, pr)
     eq, st = solve_equilibrium(b, op, problem=pr)
+    assert eq.success
+    assert eq.residual <= FORCE_TOL
+    assert st.success
+
+
+@pytest.mark.slow
+def test_widest_grooves_of_fig15_converge_from_the_cold_start():
+    """Fig. 15's 31.5° grooves at 4050 N, 400 r/min: the direct attempt used to fail after ~12 s
+    of trial film solves run to the full iteration budget (the continuation in load then reached
+    it). With the trials' budget (``TRIAL_ITERATIONS``) the balance search gets there itself."""
+    from solver.equilibrium import _solve_from
+    from solver.reynolds import FilmProblem
+
+    b = Bearing(grooves=Grooves(width=math.radians(31.5)))
+    pr = FilmProblem(b)
+    eq, st = _solve_from(b, OperatingPoint.from_rpm(4050.0, 400.0), None, pr)
     assert eq.success
     assert eq.residual <= FORCE_TOL
     assert st.success
