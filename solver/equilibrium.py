@@ -297,10 +297,14 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
         if xd[0] > (1.0 + MAX_STEP) * C:
             x, s0, dry, p0 = xd, sd, True, None
     total_film_its = 0
+    # The configuration's film budget stays the ceiling of the shorter budgets below.
+    budget = bearing.tolerances.max_reynolds_iterations
+    direct_its = min(DIRECT_ITERATIONS, budget)
+    trial_its = min(TRIAL_ITERATIONS, budget)
     # From the dry start a direct solve either converges quickly or not at all (the speed
     # continuation below then takes over): do not spend the full iteration budget on it.
     st = pr.solve(x, op.speed, p0=p0, s0=s0,
-                  max_iterations=DIRECT_ITERATIONS if s0 is not None or dry else None)
+                  max_iterations=direct_its if s0 is not None or dry else None)
     total_film_its += st.iterations
     if not st.success and p0 is None and op.speed != 0.0:
         logger.debug("equilibrium at W=%g N, speed=%g rad/s: first film solve failed, "
@@ -334,7 +338,7 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
             dx *= MAX_STEP * C / n
         for _ in range(MAX_BACKTRACK + 1):
             trial = pr.solve(x + dx, op.speed, p0=st.p, s0=st.shift,
-                             max_iterations=DIRECT_ITERATIONS if dry else TRIAL_ITERATIONS)
+                             max_iterations=direct_its if dry else trial_its)
             total_film_its += trial.iterations
             if not trial.success and dry and op.speed != 0.0:
                 # The soft bush's film may stall from a neighbour's pressure (a few nodes at the
@@ -342,7 +346,7 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
                 trial, its = _film_with_speed_continuation(pr, x + dx, op.speed, st.shift)
                 total_film_its += its
             elif not trial.success:
-                trial = pr.solve(x + dx, op.speed, max_iterations=TRIAL_ITERATIONS)
+                trial = pr.solve(x + dx, op.speed, max_iterations=trial_its)
                 total_film_its += trial.iterations
             r_t = _residual(trial, W)
             res_t = float(np.linalg.norm(r_t)) / W
