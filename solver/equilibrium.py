@@ -208,7 +208,7 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
     From no guess, a start that fails is retried by continuation in load (:func:`_load_continuation`):
     heavy mixed points, where the Newton path from the Ocvirk start meets a film solve that does
     not converge (the active set cycles where the film is below its gap floor; seen on coarse
-    grids, e.g. 64 × 15 at 6.7 kN, 179 r/min, and with 31.5° grooves at 4050 N, 400 r/min). Only
+    grids, e.g. 64 × 15 at 7.5 kN, 632 r/min, and on 48 × 11 at 6.5–8 kN). Only
     a failure of that as well is raised, as the direct attempt's error.
 
     Parameters
@@ -337,7 +337,9 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
         if n > MAX_STEP * C:
             dx *= MAX_STEP * C / n
         for _ in range(MAX_BACKTRACK + 1):
-            trial = pr.solve(x + dx, op.speed, p0=st.p, s0=st.shift,
+            # Warm start: the last solution moved to x + dx along its position sensitivities.
+            p0, s0 = st.predicted(dx)
+            trial = pr.solve(x + dx, op.speed, p0=p0, s0=s0,
                              max_iterations=direct_its if dry else trial_its)
             total_film_its += trial.iterations
             if not trial.success and dry and op.speed != 0.0:

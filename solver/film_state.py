@@ -58,6 +58,7 @@ class FilmState:
     _lu: object = None
     _lu_last_step: object = None  # LU of the last Newton step's matrix (same ruptured set)
     _ifm_sens: object = None  # cached (dp, ds) of the four perturbations (influence bush)
+    _position_sens: object = None  # (dp, ds) along (e_ξ, e_κ) of the last force_jacobian
 
     # ---- integrals -------------------------------------------------------------------------
     def _film_force_change(self, dp: np.ndarray, dh: np.ndarray) -> np.ndarray:
@@ -179,9 +180,24 @@ class FilmState:
         nt, rows = pr.grid.n_theta, pr.grid.rows
         ds = (self._ifm_sensitivities(positions_only=True)[1][:, :2].T.reshape(2, nt, rows)
               if pr.influence is not None else np.zeros((2, nt, rows)))
+        self._position_sens = (dpe, ds)
         dh = self._film_changes(dpe, ds, normals=True)
         return np.column_stack([self._film_force_change(dpe[j], dh[j]) + pr.contact_force(self.h, dh[j])
                                 for j in range(2)])
+
+    def predicted(self, dx: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Film pressure [Pa] and non-local deformation [m] to first order at ``position + dx``.
+
+        The warm start of the position search's trial at x + dx: the solution moved along the
+        position sensitivities of the last :meth:`force_jacobian` (ruptured set held), p clipped
+        at 0. Without a force Jacobian yet, the solution itself.
+        """
+        if self._position_sens is None:
+            return self.p, self.shift
+        dpe, ds = self._position_sens
+        p = np.maximum(self.p + dx[0] * dpe[0] + dx[1] * dpe[1], 0.0)
+        s = None if self.shift is None else self.shift + dx[0] * ds[0] + dx[1] * ds[1]
+        return p, s
 
     def contact_stiffness(self) -> float:
         """k_c: the Eq. 18 local contact stiffness integrated over the bore [N/m] (sub-cell in y)."""

@@ -6,7 +6,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from solver import Bearing, FilmProblem, OperatingPoint, film_coefficients, solve_equilibrium
+from solver import (
+    Bearing,
+    Bush,
+    FilmProblem,
+    Grid,
+    OperatingPoint,
+    film_coefficients,
+    solve_equilibrium,
+)
 
 FD_RTOL = 0.02  # docs/model.md §5: both methods agree within 2 % on the reference cases
 # A thirtieth of the standard step: the ruptured set stays put for the small cross terms (b_ξκ at
@@ -65,3 +73,36 @@ def test_bad_method_is_rejected(table3_equilibrium):
 
     with pytest.raises(InputError, match="method"):
         film_coefficients(table3_equilibrium[1], "spline")
+
+
+# The first-order prediction leaves an O(dx²) error: relative to the unmoved solution's O(dx),
+# a multiple of dx/C (measured at 1e-3 C on 64 × 15: pressure 0.011–0.013, the influence bush's
+# non-local deformation 0.042). Bounds with room for it:
+PREDICTION_RATIO = 0.1  # at dx = 1e-3 C: a tenth of the error of no prediction
+PREDICTION_ORDER = 0.2  # ratio at 1e-4 C over ratio at 1e-3 C; first order gives 0.1
+
+
+@pytest.mark.parametrize("deformation", ["winkler", "ifm"])
+def test_position_prediction_is_first_order(deformation):
+    """``FilmState.predicted``, the warm start of the position search, against the film solved
+    at x + dx (the reference, from the full nonlinear solve): its error falls with dx², so its
+    ratio to the unmoved solution's error falls with dx. The influence bush's non-local
+    deformation likewise."""
+    b = Bearing(grid=Grid(64, 15), bush=Bush(deformation=deformation))
+    _, st = solve_equilibrium(b, OperatingPoint.from_rpm(2500.0, 400.0))
+    st.force_jacobian()
+    C = b.geometry.clearance
+    ratios = []
+    for f in (1e-3, 1e-4):
+        dx = np.array([1.0, -0.5]) * f * C
+        ref = st.problem.solve(st.position + dx, st.speed, p0=st.p, s0=st.shift)
+        assert ref.success
+        p1, s1 = st.predicted(dx)
+        r = [np.linalg.norm(p1 - ref.p) / np.linalg.norm(st.p - ref.p)]
+        if deformation == "ifm":
+            r.append(np.linalg.norm(s1 - ref.shift) / np.linalg.norm(st.shift - ref.shift))
+        else:
+            assert s1 is None
+        ratios.append(np.array(r))
+    assert np.all(ratios[0] <= PREDICTION_RATIO)
+    assert np.all(ratios[1] <= PREDICTION_ORDER * ratios[0])

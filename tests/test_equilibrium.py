@@ -80,7 +80,7 @@ def test_point_result_fields(default_problem):
 
 
 @pytest.mark.parametrize(("overrides", "load", "rpm"), [
-    ({"grid": Grid(64, 15)}, 6712.14, 178.70),  # a coarse grid
+    ({"grid": Grid(64, 15)}, 7500.0, 632.46),  # a coarse grid
 ])
 def test_failed_cold_start_is_rescued_by_load_continuation(overrides, load, rpm):
     """Heavy mixed points where the Newton path from the cold start meets a film solve that does
