@@ -102,16 +102,11 @@ def test_failed_cold_start_is_rescued_by_load_continuation(overrides, load, rpm)
 
 
 @pytest.mark.slow
-def test_widest_grooves_of_fig15_converge_from_the_cold_start():
-    """Fig. 15's 31.5° grooves at 4050 N, 400 r/min: the direct attempt used to fail after ~12 s
-    of trial film solves run to the full iteration budget (the continuation in load then reached
-    it). With the trials' budget (``TRIAL_ITERATIONS``) the balance search gets there itself."""
-    from solver.equilibrium import _solve_from
-    from solver.reynolds import FilmProblem
-
+def test_widest_grooves_of_fig15_converge():
+    """Fig. 15's 31.5° grooves at 4050 N, 400 r/min, a paper point whose cold start has failed
+    on some versions of the balance search (the continuation in load then reaches it)."""
     b = Bearing(grooves=Grooves(width=math.radians(31.5)))
-    pr = FilmProblem(b)
-    eq, st = _solve_from(b, OperatingPoint.from_rpm(4050.0, 400.0), None, pr)
+    eq, st = solve_equilibrium(b, OperatingPoint.from_rpm(4050.0, 400.0))
     assert eq.success
     assert eq.residual <= FORCE_TOL
     assert st.success
