@@ -9,8 +9,10 @@ import pytest
 
 from solver import (
     Bearing,
+    Bush,
     FilmProblem,
     Grid,
+    Grooves,
     OperatingPoint,
     ReynoldsConvergenceError,
     solve_equilibrium,
@@ -168,8 +170,6 @@ def test_loose_tolerance_never_passes_negative_pressures(deformation):
     node's conductance is ~1e-12 of the source scale: a free node at −5 MPa used to sit inside a
     1e-2 residual and the solve said success, with a film force a third of the tight solve's.
     Now any success at the loose tolerance agrees with the tight solve, and p ≥ 0 always."""
-    from solver import Bush
-
     b = Bearing(grid=Grid(64, 15), bush=Bush(deformation=deformation))
     pr = FilmProblem(b)
     C = b.geometry.clearance
@@ -206,8 +206,6 @@ GROOVE_FRICTION_RTOL = 0.01
 
 def test_viscous_friction_does_not_depend_on_the_groove_depth():
     """4050 N, 400 r/min (heavy mixed): the film friction with 2 mm and 4 mm deep grooves."""
-    from solver import Grooves, OperatingPoint, solve_equilibrium
-
     out = []
     for depth in (2.0e-3, 4.0e-3):
         b = Bearing(grooves=Grooves(depth=depth))
