@@ -126,18 +126,31 @@ def _dry_contact(pr: FilmProblem, x: np.ndarray, s: np.ndarray | None) -> tuple[
     return pr.contact_force(h), s
 
 
-def dry_contact_guess(pr: FilmProblem, load: float) -> tuple[np.ndarray, np.ndarray | None]:
+def dry_contact_guess(pr: FilmProblem, load: float, beyond: float | None = None,
+                      ) -> tuple[np.ndarray, np.ndarray | None] | None:
     """Journal position at which the asperity contact of the dry bearing alone carries ``load``.
 
     On the load line (attitude 0): the start for a soft bush, where the film carries a small
     part of the load at a journal position far beyond the clearance (e/C ≈ 3 on the rig), which
     the short-bearing start, capped at ε = 0.95, is many Newton steps away from.
 
+    Parameters
+    ----------
+    pr : FilmProblem
+    load : float
+        W [N].
+    beyond : float, optional
+        Only a position beyond this eccentricity [m] is wanted: if the dry contact there already
+        carries the load, return None after that one evaluation (the contact force grows with
+        e along the load line, so the position lies inside). On a stiff bush that is every
+        point: one dry contact instead of the eight or so of the search; on a soft one the
+        search is the same as without ``beyond`` (one evaluation more).
+
     Returns
     -------
-    position : ndarray (2,) [m]
-    shift : ndarray or None
-        The influence bush's non-local deformation there (a start for the film solve).
+    (position, shift) or None
+        position : ndarray (2,) [m]; shift : the influence bush's non-local deformation there
+        (a start for the film solve), or None for the Winkler bush.
     """
     C = pr.bearing.geometry.clearance
     sigma = pr.bearing.surface.roughness
@@ -149,6 +162,10 @@ def dry_contact_guess(pr: FilmProblem, load: float) -> tuple[np.ndarray, np.ndar
 
     lo = max(0.0, C - 3.0 * sigma)
     hi = C + 2.0 * sigma
+    # The search below is the same with or without ``beyond`` (its result does not depend on it).
+    if beyond is not None and excess(beyond) >= 0.0:
+        return None
+    state["s"] = None
     while excess(hi) < 0.0:
         lo, hi = hi, C + 2.0 * (hi - C)
         if hi > DRY_MAX_ECCENTRICITY * C:
@@ -293,9 +310,9 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
         # than a neighbour's solution out there (on the rig, warm starts from the next load down
         # failed 4 times in 6 and took 2 s where this start takes 0.5 s); a neighbour inside
         # 1.25 C (a stiff bush, the warm starts of maps) is kept without the dry search's cost.
-        xd, sd = dry_contact_guess(pr, W)
-        if xd[0] > (1.0 + MAX_STEP) * C:
-            x, s0, dry, p0 = xd, sd, True, None
+        dry_start = dry_contact_guess(pr, W, beyond=(1.0 + MAX_STEP) * C)
+        if dry_start is not None:
+            x, s0, dry, p0 = dry_start[0], dry_start[1], True, None
     total_film_its = 0
     # The configuration's film budget stays the ceiling of the shorter budgets below.
     budget = bearing.tolerances.max_reynolds_iterations
