@@ -292,10 +292,12 @@ class InfluenceOperator:
             a.flags.writeable = False
 
     def apply(self, q: np.ndarray) -> np.ndarray:
-        """Displacement [m] at every stored node for pressures q [Pa], shape (n_theta, rows)."""
-        qh = np.fft.rfft(q, axis=0)
-        uh = np.matmul(self.blocks, qh[:, :, None])[:, :, 0]
-        return np.fft.irfft(uh, n=self.n_theta, axis=0)
+        """Displacement [m] at every stored node for pressures q [Pa], shape (..., n_theta, rows)
+
+        (a stack of fields on leading axes is applied field by field, in one FFT product)."""
+        qh = np.fft.rfft(q, axis=-2)
+        uh = np.matmul(self.blocks, qh[..., None])[..., 0]
+        return np.fft.irfft(uh, n=self.n_theta, axis=-2)
 
     def dense(self) -> np.ndarray:
         """The real-space matrix A[(i, j), (i', j')] (for tests on small grids) [m/Pa]."""

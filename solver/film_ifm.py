@@ -21,7 +21,8 @@ FFT product per iteration (no dense factorisation):
     δs + N f (P L⁻¹ B δs − (dp_c/dh) δs) = −Ψ − N f P L⁻¹ Φ
 
 (P puts the unknown-node pressures on the stored rows, zero on the end rows). The linearised
-film coefficients use the same two-block solve with the perturbation right-hand sides.
+film coefficients use the same two-block solve with the perturbation right-hand sides, all of
+them in one stacked GMRES (:func:`two_block_solve`).
 """
 
 from __future__ import annotations
@@ -127,6 +128,13 @@ def _stencil_matrix(problem, jh: np.ndarray, factor: np.ndarray, keep: np.ndarra
 def two_block_solve(problem, lu, jh, factor, dpc, cav, r_phi, r_psi, rtol):
     """Solve the (δp, δs) Newton system for right-hand sides −(Φ, Ψ) (module docstring).
 
+    The k right-hand sides share one GMRES: the columns, each scaled to unit norm, are stacked
+    into one vector of the block-diagonal operator I_k ⊗ S (S the Schur operator of the module
+    docstring). Its Krylov space applies one polynomial of S to every column, so it takes about
+    the iterations of one column, each a batched product (one LU solve of k columns, one FFT
+    product of k fields) that costs far less than k single ones. The stacked tolerance
+    rtol / √k bounds every column's relative residual by ``rtol``.
+
     Parameters
     ----------
     lu : SuperLU
@@ -140,59 +148,60 @@ def two_block_solve(problem, lu, jh, factor, dpc, cav, r_phi, r_psi, rtol):
     r_phi : ndarray (n_theta·nu, k)
     r_psi : ndarray (n_theta·rows, k)
     rtol : float
-        GMRES relative tolerance.
+        GMRES relative tolerance of each column.
 
     Returns
     -------
     dp : ndarray (n_theta·nu, k)
     ds : ndarray (n_theta·rows, k)
     gmres_iterations : int
+        Iterations of the stacked GMRES (each one batched product of all k columns).
     converged : bool
     """
     g = problem.grid
     nt, rows, nu = g.n_theta, g.rows, g.unknown_rows
     nonlocal_ = problem.nonlocal_deformation
     bmat = _stencil_matrix(problem, jh, factor, ~cav)
+    k = r_phi.shape[1]
 
-    def apply_b(x_flat):
-        return bmat @ x_flat
-
-    def prolong(v_flat):
-        out = np.zeros((nt, rows))
-        out[:, 1:1 + nu] = v_flat.reshape(nt, nu)
+    def prolong(v):  # (nt·nu, k) → (k, nt, rows), zero on the end rows
+        out = np.zeros((k, nt, rows))
+        out[:, :, 1:1 + nu] = v.T.reshape(k, nt, nu)
         return out
 
-    def schur(x_flat):
-        x = x_flat.reshape(nt, rows)
-        y = prolong(lu.solve(apply_b(x_flat))) - dpc * x
-        return (x + nonlocal_(factor * y)).ravel()
+    def lu_solve(v):  # SuperLU.solve takes a 1-D vector or an (n, k) block
+        return lu.solve(v) if v.shape[1] > 1 else lu.solve(v[:, 0])[:, None]
 
-    op = spla.LinearOperator((nt * rows, nt * rows), matvec=schur, dtype=float)
-    k = r_phi.shape[1]
-    dp = np.empty_like(r_phi)
-    ds = np.empty_like(r_psi)
+    def schur(x_flat):
+        x = x_flat.reshape(k, nt * rows).T  # (nt·rows, k)
+        y = prolong(lu_solve(bmat @ x)) - dpc * x.T.reshape(k, nt, rows)
+        return (x.T.reshape(k, nt, rows) + nonlocal_(factor * y)).ravel()
+
+    lphi = lu_solve(np.asarray(r_phi, dtype=float))
+    rhs = (-np.asarray(r_psi, dtype=float).T.reshape(k, nt, rows)
+           - nonlocal_(factor * prolong(lphi))).reshape(k, nt * rows)
+    norms = np.linalg.norm(rhs, axis=1)
+    live = norms > 0.0  # a zero column has the zero solution
+    scale = np.where(live, norms, 1.0)
+    x = np.zeros((k, nt * rows))
     total = 0
-    ok = True
-    for c in range(k):
-        lphi = lu.solve(r_phi[:, c])
-        rhs = -r_psi[:, c] - nonlocal_(factor * prolong(lphi)).ravel()
+    info = 0
+    if np.any(live):
         counter = [0]
 
-        def cb(_x, counter=counter):
+        def cb(_x):
             counter[0] += 1
 
-        bnorm = float(np.linalg.norm(rhs))
-        if bnorm == 0.0:
-            x = np.zeros_like(rhs)
-            info = 0
-        else:
-            x, info = spla.gmres(op, rhs, rtol=rtol, atol=0.0, restart=60, maxiter=GMRES_MAXITER,
-                                 callback=cb, callback_type="pr_norm")
-        total += counter[0]
-        ok = ok and info == 0
-        ds[:, c] = x
-        dp[:, c] = -(lphi + lu.solve(apply_b(x)))
-    return dp, ds, total, ok
+        op = spla.LinearOperator((k * nt * rows, k * nt * rows), matvec=schur, dtype=float)
+        xs, info = spla.gmres(op, (rhs / scale[:, None]).ravel(), rtol=rtol / math.sqrt(k),
+                              atol=0.0, restart=60, maxiter=GMRES_MAXITER, callback=cb,
+                              callback_type="pr_norm")
+        x = xs.reshape(k, nt * rows) * scale[:, None]
+        x[~live] = 0.0
+        total = counter[0]
+    ds = x.T.copy()
+    dp = -(lphi + lu_solve(bmat @ ds))
+    return dp, ds, total, info == 0
 
 
 def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):

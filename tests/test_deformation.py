@@ -466,6 +466,10 @@ def test_operator_is_linear(preset):
     lhs = op.apply(a * q1 + b * q2)
     rhs = a * op.apply(q1) + b * op.apply(q2)
     np.testing.assert_allclose(lhs, rhs, rtol=0, atol=ROUNDOFF_RTOL * np.abs(rhs).max())
+    # a stack of fields (the stacked GMRES of solver.film_ifm) is applied field by field
+    stacked = op.apply(np.stack([q1, q2]))
+    np.testing.assert_allclose(stacked, np.stack([op.apply(q1), op.apply(q2)]), rtol=0,
+                               atol=ROUNDOFF_RTOL * np.abs(rhs).max())
 
 
 @pytest.mark.parametrize("preset", PRESETS, ids=PRESET_IDS)

@@ -10,6 +10,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+import scipy.sparse.linalg as spla
 
 from solver import Bearing, FilmProblem, OperatingPoint, film_coefficients, solve_equilibrium, solve_point
 from solver.deformation import constrained_layer_compliance
@@ -100,3 +101,47 @@ def test_stencil_matrix_is_the_stencil_product(table3_ifm):
     direct = np.where(keep, _stencil_apply(pr, st.jh, st.factor * x), 0.0).ravel()
     sparse = _stencil_matrix(pr, st.jh, st.factor, keep) @ x.ravel()
     np.testing.assert_allclose(sparse, direct, rtol=1e-12, atol=1e-12 * np.abs(direct).max())
+
+
+def test_stacked_gmres_meets_every_columns_tolerance(table3_ifm):
+    """The coefficient solve's four right-hand sides share one GMRES (``two_block_solve``).
+
+    Reference: the two-block system itself, each column's residual recomputed from the sparse L,
+    the stencil matrix B and the influence operator; the columns differ in scale by two to three
+    orders (position against velocity perturbations), so each must meet the tolerance on its own, not
+    only their sum. And each column equals its own single-column solve to the tolerance.
+    """
+    from solver.film_ifm import _stencil_matrix, two_block_solve
+
+    _, pr, _, st = table3_ifm
+    g = pr.grid
+    nt, rows, nu = g.n_theta, g.rows, g.unknown_rows
+    rtol = 1e-7
+    dn = st.dpc * st.factor
+    r_phi = np.column_stack([st.ge, st.gv])
+    r_psi = np.zeros((nt * rows, 4))
+    for j, n in enumerate((g.cos, g.sin)):
+        r_psi[:, j] = pr.nonlocal_deformation(dn * n[:, None]).ravel()
+    lu = spla.splu(st.jac, permc_spec="MMD_AT_PLUS_A")
+    dp, ds, _, ok = two_block_solve(pr, lu, st.jh, st.factor, st.dpc, st.cavitated, r_phi, r_psi, rtol)
+    assert ok
+    scales = np.linalg.norm(r_phi, axis=0)
+    assert scales.max() / scales.min() > 100.0  # the test means something only if they differ
+    bmat = _stencil_matrix(pr, st.jh, st.factor, ~st.cavitated)
+    for c in range(4):
+        row1 = st.jac @ dp[:, c] + bmat @ ds[:, c] + r_phi[:, c]
+        assert np.linalg.norm(row1) <= 1e-9 * np.linalg.norm(r_phi[:, c])  # direct: round-off
+        pdp = np.zeros((nt, rows))
+        pdp[:, 1:1 + nu] = dp[:, c].reshape(nt, nu)
+        x = ds[:, c].reshape(nt, rows)
+        row2 = (x - pr.nonlocal_deformation(st.factor * (pdp + st.dpc * x))
+                + r_psi[:, c].reshape(nt, rows))
+        # the Schur right-hand side GMRES saw for this column, the measure of its tolerance
+        lphi = np.zeros((nt, rows))
+        lphi[:, 1:1 + nu] = lu.solve(r_phi[:, c]).reshape(nt, nu)
+        rhs = -r_psi[:, c].reshape(nt, rows) - pr.nonlocal_deformation(st.factor * lphi)
+        assert np.linalg.norm(row2) <= rtol * np.linalg.norm(rhs), c
+        single = two_block_solve(pr, lu, st.jh, st.factor, st.dpc, st.cavitated, r_phi[:, c:c + 1],
+                                 r_psi[:, c:c + 1], rtol)
+        np.testing.assert_allclose(ds[:, c], single[1][:, 0], rtol=0,
+                                   atol=100 * rtol * np.abs(single[1][:, 0]).max())
