@@ -176,6 +176,7 @@ def instrumented(tally: Tally) -> Iterator[None]:
     """Wrap the solver's steps with timers (restored on exit)."""
     import solver.point
     import solver.reynolds
+    import solver.sparse_lu
     from solver import _film_jit
     from solver.reynolds import FilmProblem, FilmState
 
@@ -194,7 +195,7 @@ def instrumented(tally: Tally) -> Iterator[None]:
             return out
         return wrapper
 
-    spla = solver.reynolds.spla  # scipy.sparse.linalg, as solver.reynolds calls it
+    spla = solver.sparse_lu.spla  # scipy.sparse.linalg, as solver.sparse_lu calls it
     orig_splu = spla.splu
 
     @functools.wraps(orig_splu)

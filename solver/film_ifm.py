@@ -137,8 +137,8 @@ def two_block_solve(problem, lu, jh, factor, dpc, cav, r_phi, r_psi, rtol):
 
     Parameters
     ----------
-    lu : SuperLU
-        Factorisation of L (ruptured rows held).
+    lu : OrderedLU or SuperLU
+        Factorisation of L (ruptured rows held): anything with ``solve`` of (n,) and (n, k).
     jh : ndarray (n_theta, nu, 5)
         ∂R/∂h stencil; ruptured rows are ignored here.
     factor, dpc : ndarray (n_theta, rows)
@@ -257,7 +257,7 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
             it += 1
             continue
         try:
-            lu = spla.splu(problem._csc(J), permc_spec="MMD_AT_PLUS_A")
+            lu = problem.factorise(problem._csc(J))
         except RuntimeError:
             break
         lu_cav = cav

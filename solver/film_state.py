@@ -15,7 +15,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from . import flow_factors as ff
 from .errors import ReynoldsConvergenceError
@@ -97,7 +96,7 @@ class FilmState:
         if approximate and self._lu is None and self._lu_last_step is not None:
             return self._lu_last_step.solve(rhs)
         if self._lu is None:
-            self._lu = spla.splu(self.jac, permc_spec="MMD_AT_PLUS_A")
+            self._lu = self.problem.factorise(self.jac)
         return self._lu.solve(rhs)
 
     def sensitivities(self, approximate: bool = False) -> tuple[np.ndarray, np.ndarray]:
@@ -136,7 +135,7 @@ class FilmState:
                 lu = self._lu_last_step
             else:
                 if self._lu is None:
-                    self._lu = spla.splu(self.jac, permc_spec="MMD_AT_PLUS_A")
+                    self._lu = self.problem.factorise(self.jac)
                 lu = self._lu
             dn = self.dpc * self.factor
             r_psi = np.zeros((g.n_theta * g.rows, 4))

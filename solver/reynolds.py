@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from . import flow_factors as ff
 from ._film_numpy import assemble_numpy
@@ -34,6 +33,7 @@ from .geometry import FilmGrid, make_grid
 from .linesearch import MeritLineSearch
 from .params import Bearing
 from .results import FilmSolution
+from .sparse_lu import OrderedLU, OrderedPattern, ordered_pattern
 
 __all__ = ["FilmProblem", "FilmState", "assemble_numpy", "solve_film"]
 
@@ -169,6 +169,7 @@ class FilmProblem:
         self._indices = r[order].astype(np.int32)
         self._indptr = np.searchsorted(c[order], np.arange(nt * nu + 1)).astype(np.int32)
         self._n = nt * nu
+        self._lu_order: OrderedPattern | None = None  # sparse_lu order of this pattern, on first use
 
     def rigid_film(self, position: np.ndarray) -> np.ndarray:
         """Film of the undeformed bush, h_geo + h_gro, on the stored rows [m]."""
@@ -178,6 +179,16 @@ class FilmProblem:
     def _csc(self, J: np.ndarray) -> sp.csc_matrix:
         data = J[self._valid][self._order]
         return sp.csc_matrix((data, self._indices, self._indptr), shape=(self._n, self._n))
+
+    def factorise(self, A: sp.csc_matrix) -> OrderedLU:
+        """Sparse LU of a matrix on the Jacobian's pattern (from :meth:`_csc`).
+
+        In the pattern's fill-reducing order, computed on first use and kept per process
+        (:mod:`solver.sparse_lu`). Raises RuntimeError (SuperLU's) if A is exactly singular.
+        """
+        if self._lu_order is None:
+            self._lu_order = ordered_pattern(self._indices, self._indptr, self._n)
+        return self._lu_order.factorise(A.data)
 
     def _assemble(self, p, h, dhdp, factor, u_half, vel):
         """The Reynolds kernel at film h with local film sensitivity ``dhdp`` = ∂h/∂p [m/Pa]."""
@@ -410,7 +421,7 @@ class FilmProblem:
                 it += 1
                 continue
             try:
-                lu = spla.splu(self._csc(J), permc_spec="MMD_AT_PLUS_A")
+                lu = self.factorise(self._csc(J))
             except RuntimeError:  # singular Jacobian: report the iterate as unconverged
                 break
             lu_cav = cav

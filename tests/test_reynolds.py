@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -213,3 +214,35 @@ def test_viscous_friction_does_not_depend_on_the_groove_depth():
         out.append(st.viscous_friction())
     assert out[0] > 0.0
     assert out[1] == pytest.approx(out[0], rel=GROOVE_FRICTION_RTOL)
+
+
+# The ordered factorisation eliminates in the same order as SuperLU's own MMD_AT_PLUS_A, so
+# the two agree to round-off (measured 5e-16 relative on the Table 3 Jacobian).
+ORDERED_LU_RTOL = 1e-12
+
+
+@pytest.mark.parametrize("deformation", ["winkler", "ifm"])
+def test_ordered_lu_is_superlus_minimum_degree_factorisation(deformation, table3_equilibrium):
+    """Reference: ``scipy.sparse.linalg.splu(A, permc_spec="MMD_AT_PLUS_A")`` on the same matrix.
+
+    Same fill (the order computed once from the pattern is the one SuperLU computes from the
+    matrix), the same solution of one and of four right-hand sides, and the order the same for
+    a Jacobian of another point (it depends on the pattern only).
+    """
+    import scipy.sparse.linalg as spla
+
+    eq, st = table3_equilibrium
+    bearing = st.problem.bearing
+    bearing = bearing.with_(bush=dataclasses.replace(bearing.bush, deformation=deformation))
+    pr = FilmProblem(bearing)
+    heavy = pr.solve(np.array([1.02, 0.1]) * bearing.geometry.clearance, omega(100.0))
+    for state in (pr.solve(eq.position, omega(TABLE3_RPM)), heavy):
+        A = state.jac
+        ref = spla.splu(A, permc_spec="MMD_AT_PLUS_A")
+        lu = pr.factorise(A)
+        assert lu.lu.L.nnz + lu.lu.U.nnz == ref.L.nnz + ref.U.nnz
+        b = np.random.default_rng(3).standard_normal((A.shape[0], 4))
+        x_ref = ref.solve(b)
+        np.testing.assert_allclose(lu.solve(b), x_ref, rtol=0, atol=ORDERED_LU_RTOL * np.abs(x_ref).max())
+        np.testing.assert_allclose(lu.solve(b[:, 1]), x_ref[:, 1], rtol=0,
+                                   atol=ORDERED_LU_RTOL * np.abs(x_ref).max())
