@@ -190,6 +190,10 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
         ∂R/∂(e_ξ, e_κ) at fixed p, ∂R/∂(v_ξ, v_κ).
     src : ndarray (n_theta, nu)
         Magnitude of the source terms (Couette + squeeze), for the relative residual.
+    Jh : ndarray (n_theta, nu, 5)
+        ∂R/∂h at fixed p for (self, E, W, N, S) [m/(Pa·s)/m]: J is affine in each stencil
+        node's ∂h/∂p with these slopes (J = J|_{∂h/∂p=0} + Jh ∂h/∂p), and Ge is Jh applied to
+        ∂h/∂e. The influence bush's Newton–Krylov solve needs it (:mod:`solver.film_ifm`).
     """
     nt, rows = h.shape
     nu = rows - 1 if mirror else rows - 2
@@ -228,6 +232,7 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
     Ge = np.zeros((nt, nu, 2))
     Gv = np.zeros((nt, nu, 2))
     src = np.zeros((nt, nu))
+    Jh = np.zeros((nt, nu, 5))
     ax = 1.0 / (dx * dx)
     ay = 1.0 / (dy * dy)
     cu = u_half / dx
@@ -250,6 +255,10 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
             dS = 0.0
             gex = a_self * dhdex[i, j] + a_nb * dhdex[ie, j]
             gek = a_self * dhdek[i, j] + a_nb * dhdek[ie, j]
+            h0 = a_self
+            hE = a_nb
+            hN = 0.0
+            hS = 0.0
             # west face (this node on its right): G (p − p_W)/Δx² − (U/2) c_f/Δx
             dp = pij - p[iw, j]
             a_self = gt_r[iw, j] * dp * ax - cu * cf_r[iw, j]
@@ -258,6 +267,8 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
             sc += gt[iw, j] * ax
             d0 += gt[iw, j] * ax + a_self * dhdp[i, j]
             dW += -gt[iw, j] * ax + a_nb * dhdp[iw, j]
+            h0 += a_self
+            hW = a_nb
             gex += a_self * dhdex[i, j] + a_nb * dhdex[iw, j]
             gek += a_self * dhdek[i, j] + a_nb * dhdek[iw, j]
             cou = cu * (cf[i, j] - cf[iw, j])
@@ -273,6 +284,8 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
             sc += wy * g
             d0 += wy * (g + 0.5 * dg * dhdp[i, j] * dp)
             dS += wy * (-g + 0.5 * dg * dhdp[i, j - 1] * dp)
+            h0 += wy * 0.5 * dg * dp
+            hS += wy * 0.5 * dg * dp
             gex += wy * 0.5 * dg * (dhdex[i, j] + dhdex[i, j - 1]) * dp
             gek += wy * 0.5 * dg * (dhdek[i, j] + dhdek[i, j - 1]) * dp
             if fs == 1.0:
@@ -284,12 +297,15 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
                 sc += wy * g
                 d0 += wy * (g + 0.5 * dg * dhdp[i, j] * dp)
                 dN += wy * (-g + 0.5 * dg * dhdp[i, j + 1] * dp)
+                h0 += wy * 0.5 * dg * dp
+                hN += wy * 0.5 * dg * dp
                 gex += wy * 0.5 * dg * (dhdex[i, j] + dhdex[i, j + 1]) * dp
                 gek += wy * 0.5 * dg * (dhdek[i, j] + dhdek[i, j + 1]) * dp
             # squeeze: φ_c ∂h/∂t with ∂h/∂t = −(v_ξ cos θ + v_κ sin θ), over the cell's width
             hd = -(vx * cosv[i] + vk * sinv[i]) * w
             r += phic[i, j] * hd
             d0 += dphic[i, j] * dhdp[i, j] * hd
+            h0 += dphic[i, j] * hd
             gex += dphic[i, j] * dhdex[i, j] * hd
             gek += dphic[i, j] * dhdek[i, j] * hd
             R[i, jj] = r
@@ -304,4 +320,9 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
             Gv[i, jj, 0] = -phic[i, j] * cosv[i] * w
             Gv[i, jj, 1] = -phic[i, j] * sinv[i] * w
             src[i, jj] = abs(cou) + abs(phic[i, j] * hd)
-    return R, diag, J, Ge, Gv, src
+            Jh[i, jj, 0] = h0
+            Jh[i, jj, 1] = hE
+            Jh[i, jj, 2] = hW
+            Jh[i, jj, 3] = hN
+            Jh[i, jj, 4] = hS
+    return R, diag, J, Ge, Gv, src, Jh

@@ -61,6 +61,7 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     u = slice(1, 1 + nu)
     P = p[:, u]
     J = np.zeros((nt, nu, 5))
+    Jh = np.zeros((nt, nu, 5))  # ∂R/∂h: the slopes of J in each stencil node's ∂h/∂p
     Ge = np.zeros((nt, nu, 2))
     dex = np.stack([dhdex, dhdek])[:, :, u]
     # east face: this node is the face's left node
@@ -71,6 +72,8 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     diag = G[:, u] * ax
     J[..., 0] = G[:, u] * ax + a_self * dhdp[:, u]
     J[..., 1] = -G[:, u] * ax + a_nb * E(dhdp)[:, u]
+    Jh[..., 0] = a_self
+    Jh[..., 1] = a_nb
     for k in range(2):
         Ge[..., k] = a_self * dex[k] + a_nb * E(dex[k])
     # west face: face (i-1, i), this node is its right node
@@ -82,6 +85,8 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     diag = diag + Gw * ax
     J[..., 0] += Gw * ax + a_self * dhdp[:, u]
     J[..., 2] = -Gw * ax + a_nb * W(dhdp)[:, u]
+    Jh[..., 0] += a_self
+    Jh[..., 2] = a_nb
     for k in range(2):
         Ge[..., k] += a_self * dex[k] + a_nb * W(dex[k])
     cou = cu * (cf[:, u] - cw)
@@ -97,6 +102,8 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     diag = diag + ay * gS
     J[..., 0] += ay * (gS + 0.5 * dgS * dhdp[:, u] * dp)
     J[..., 4] += ay * (-gS + 0.5 * dgS * dhdp[:, :nu] * dp)
+    Jh[..., 0] += ay * 0.5 * dgS * dp
+    Jh[..., 4] += ay * 0.5 * dgS * dp
     for k in range(2):
         Ge[..., k] += ay * 0.5 * dgS * (dexf[k][:, u] + dexf[k][:, :nu]) * dp
     # north (j+1) for every unknown row except the mid-plane (mirrored into S above); on the
@@ -108,14 +115,17 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     diag[:, :n_n] += ay * gN
     J[:, :n_n, 0] += ay * (gN + 0.5 * dgN * dhdp[:, 1:1 + n_n] * dp)
     J[:, :n_n, 3] += ay * (-gN + 0.5 * dgN * dhdp[:, 2:2 + n_n] * dp)
+    Jh[:, :n_n, 0] += ay * 0.5 * dgN * dp
+    Jh[:, :n_n, 3] += ay * 0.5 * dgN * dp
     for k in range(2):
         Ge[:, :n_n, k] += ay * 0.5 * dgN * (dexf[k][:, 1:1 + n_n] + dexf[k][:, 2:2 + n_n]) * dp
     vx, vk = velocity
     hd = -(vx * g.cos + vk * g.sin)[:, None] * w
     R = R + phic[:, u] * hd
     J[..., 0] += dphic[:, u] * dhdp[:, u] * hd
+    Jh[..., 0] += dphic[:, u] * hd
     for k in range(2):
         Ge[..., k] += dphic[:, u] * dexf[k][:, u] * hd
     Gv = np.stack([-phic[:, u] * g.cos[:, None] * w, -phic[:, u] * g.sin[:, None] * w], axis=-1)
     src = np.abs(cou) + np.abs(phic[:, u] * hd)
-    return R, diag, J, Ge, Gv, src
+    return R, diag, J, Ge, Gv, src, Jh

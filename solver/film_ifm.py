@@ -36,7 +36,7 @@ import scipy.sparse.linalg as spla
 
 from .linesearch import MeritLineSearch
 
-__all__ = ["GMRES_RTOL", "JACOBIAN_RTOL", "SENSITIVITY_RTOL", "h_stencil", "solve_ifm",
+__all__ = ["GMRES_RTOL", "JACOBIAN_RTOL", "SENSITIVITY_RTOL", "solve_ifm",
            "two_block_solve"]
 
 logger = logging.getLogger(__name__)
@@ -53,20 +53,6 @@ SENSITIVITY_RTOL = 1e-7
 JACOBIAN_RTOL = 1e-3
 GMRES_MAXITER = 400
 MAX_FILM_CHANGE = 0.5  # as in solver.reynolds: largest change of the film per step, × local film
-
-
-def h_stencil(problem, p, h, factor, u_half, vel, J) -> np.ndarray:
-    """∂R/∂h on the five-point stencil (self, E, W, N, S) of every unknown node [m/(Pa·s)/m].
-
-    The kernel's Jacobian entries are affine in the local ∂h/∂p of each stencil node, so one
-    more kernel call, with ∂h/∂p raised by 1 m/Pa everywhere, differs from the solve's own ``J``
-    (at ∂h/∂p = α f, not yet with the ruptured rows held) by exactly ∂R/∂h. It includes the
-    entries on the end rows, which the pressure pattern drops (p = 0 there) but the deformation
-    moves. (In SI, |∂R/∂h| · 1 m/Pa exceeds the conductances by many orders, so the difference
-    loses nothing to cancellation.)
-    """
-    J1 = problem._assemble(p, h, problem.alpha * factor + 1.0, factor, u_half, vel)[2]
-    return J1 - J
 
 
 def _stencil_apply(problem, jh: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -232,7 +218,7 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
     lu = lu_cav = None
     while True:
         ev = problem._evaluate(p, hr + s, u_half, vel)
-        h, pc, dpc, factor, _, diag, J, Ge, Gv, src, cav, phi, worst = ev
+        h, pc, dpc, factor, _, diag, J, Ge, Gv, src, cav, phi, worst, jh = ev
         psi = s - problem.nonlocal_deformation(p + pc)
         scale = float(src.max())
         res_phi = float(np.abs(phi).max()) / scale if scale > 0.0 else (math.inf if np.any(p) else 0.0)
@@ -249,7 +235,6 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
             it += 1
             continue
         ls.new_direction(cav)
-        jh = h_stencil(problem, p, h, factor, u_half, vel, J)
         _hold_ruptured(cav, diag, J, Ge, Gv)
         if scale == 0.0:
             p[:] = 0.0
@@ -281,7 +266,6 @@ def solve_ifm(problem, e, speed, vel, p0, s0, tol, maxit):
         p = p + step * dp
         s = s + step * ds
         it += 1
-    jh = h_stencil(problem, p, h, factor, u_half, vel, J)
     _hold_ruptured(cav, diag, J, Ge, Gv)
     success = bool(res <= tol and worst <= MAX_LOCAL_ITERATIONS)
     p_out = returned_pressure(p, cav)

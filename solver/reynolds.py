@@ -345,11 +345,11 @@ class FilmProblem:
         g = self.grid
         h, pc, dpc, worst = local_film(self.table, hr, p, self.alpha, self.htol)
         factor = 1.0 / (1.0 - self.alpha * dpc)
-        R, diag, J, Ge, Gv, src = self._assemble(p, h, self.alpha * factor, factor, u_half, vel)
+        R, diag, J, Ge, Gv, src, Jh = self._assemble(p, h, self.alpha * factor, factor, u_half, vel)
         pu = p[:, 1:1 + g.unknown_rows]
         cav = diag * pu <= R
         phi = np.where(cav, diag * pu, R)
-        return h, pc, dpc, factor, R, diag, J, Ge, Gv, src, cav, phi, worst
+        return h, pc, dpc, factor, R, diag, J, Ge, Gv, src, cav, phi, worst, Jh
 
     def solve(self, position, speed: float, velocity=(0.0, 0.0), p0: np.ndarray | None = None,
               tol: float | None = None, max_iterations: int | None = None,
@@ -400,7 +400,7 @@ class FilmProblem:
         it = 0
         while True:
             ev = self._evaluate(p, hr, u_half, vel)
-            h, pc, dpc, factor, _, diag, J, Ge, Gv, src, cav, phi, worst = ev
+            h, pc, dpc, factor, _, diag, J, Ge, Gv, src, cav, phi, worst, _ = ev
             scale = float(src.max())
             merit = float(np.linalg.norm(phi))
             # Without a Couette or squeeze source p = 0 solves the problem exactly.

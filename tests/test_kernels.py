@@ -9,12 +9,14 @@ from solver import Bearing, FilmProblem, Grid, OperatingPoint, Surface, solve_eq
 from solver import _film_jit as fj
 from solver import flow_factors as ff
 from solver.contact import local_film, local_film_numpy
+from solver.film_ifm import _stencil_apply
 from solver.reynolds import assemble_numpy
 
 from .helpers import omega, short_bearing
 
 TWIN_RTOL = 1e-12  # same arithmetic in a different order: agreement to round-off
 SEED = 20261213
+SLOPE_RTOL = 1e-10  # Jh against the difference of two assemblies: |Jh| · 1 m/Pa dwarfs J, no cancellation
 FD_RTOL = 1e-7  # central differences of step 1e-6 on an O(1) smooth law: error ~1e-12 + round-off
 
 
@@ -83,10 +85,22 @@ def _compare_assembly(bearing: Bearing, rpm: float, velocity=(0.02, -0.01), load
                       1.0 / (12.0 * bearing.lubricant.viscosity), pr.sigma, pr.h_floor, pr.rough, g.mirror,
                       g.face_weight, g.cell_width)
     ref = assemble_numpy(pr, *args, omega(rpm), velocity)
-    for name, a, b in zip(("R", "diag", "J", "Ge", "Gv", "src"), jit, ref, strict=True):
+    for name, a, b in zip(("R", "diag", "J", "Ge", "Gv", "src", "Jh"), jit, ref, strict=True):
         scale = np.abs(b).max()
         assert scale > 0, name
         np.testing.assert_allclose(a, b, rtol=0, atol=TWIN_RTOL * 10 * scale, err_msg=name)
+    # Jh is ∂R/∂h: the slope of J in each stencil node's ∂h/∂p (J is affine in it), so a second
+    # assembly with ∂h/∂p raised by 1 m/Pa everywhere differs from the first by exactly Jh; and
+    # Ge (∂R/∂e at fixed p) is the same stencil applied to ∂h/∂e.
+    raised = fj.assemble(p, h, pr.alpha * f + 1.0, *args[3:], g.cos, g.sin, velocity[0], velocity[1],
+                         g.dx, g.dy, 0.5 * omega(rpm) * bearing.geometry.radius,
+                         1.0 / (12.0 * bearing.lubricant.viscosity), pr.sigma, pr.h_floor, pr.rough,
+                         g.mirror, g.face_weight, g.cell_width)
+    slope = raised[2] - jit[2]
+    np.testing.assert_allclose(jit[6], slope, rtol=0, atol=SLOPE_RTOL * np.abs(slope).max())
+    for k, dhde in enumerate((args[3], args[4])):
+        ge = _stencil_apply(pr, jit[6], dhde)
+        np.testing.assert_allclose(jit[3][..., k], ge, rtol=0, atol=SLOPE_RTOL * np.abs(ge).max())
 
 
 @pytest.mark.parametrize("grid", [Grid(48, 13), Grid(48, 12), Grid(48, 13, symmetry=False)],

@@ -39,7 +39,7 @@ def _residual(st):
     pr = st.problem
     g = pr.grid
     f = st.factor
-    R, diag, *_ , src = assemble_numpy(pr, st.p, st.h, pr.alpha * f, -g.cos[:, None] * f,
+    R, diag, _, _, _, src, _ = assemble_numpy(pr, st.p, st.h, pr.alpha * f, -g.cos[:, None] * f,
                                        -g.sin[:, None] * f, st.speed, st.velocity)
     return R, diag, src
 
