@@ -312,6 +312,15 @@ def table_eval(table: ContactTable, h: np.ndarray) -> tuple[np.ndarray, np.ndarr
         return z, z.copy(), z.copy()
     n = table.pressure.size
     s = (h - table.h0) / table.dh
+    touching = s < n - 1
+    if h.ndim and not touching.all():
+        # Above the table all three are 0: evaluate only where the asperities can touch (a
+        # small part of the bore at most points, and the film integrals ask on 8 points per cell).
+        out = tuple(np.zeros_like(h) for _ in range(3))
+        if touching.any():
+            for o, v in zip(out, table_eval(table, h[touching]), strict=True):
+                o[touching] = v
+        return out
     i = np.clip(np.floor(s).astype(np.int64), 0, n - 2)
     t = s - i
     p0, p1 = table.pressure[i], table.pressure[i + 1]
