@@ -212,16 +212,16 @@ class Bush(_Section, section="bush"):
         **[A]** Hardness H_B [Pa] of the softer (bush) material for Kogut–Etsion. 0.12 GPa:
         Vickers hardness of polyamide-type polymers (about 12 HV) with E ≈ 2–3 GPa.
     deformation : str
-        **[A]** ``"winkler"`` (local thin layer, consistent with Eq. 38), ``"ifm"`` (influence
-        coefficients of a layer bonded to a rigid housing, the paper's IFM: docs/model.md) or
-        ``"rigid"``.
+        **[A]** ``"ifm"`` (the default: influence coefficients of a layer bonded to a rigid
+        housing, the paper's IFM, docs/model.md §14), ``"winkler"`` (local thin layer,
+        consistent with Eq. 38; about 0.7 × the cost per point) or ``"rigid"``.
     """
 
     modulus: float = _field(2.32e9, "Pa", (0.0, 1e13), lo_open=True)
     poisson: float = _field(0.27, "-", (0.0, 0.5), hi_open=True)
     thickness: float = _field(3e-3, "m", (0.0, 1.0), lo_open=True)
     hardness: float = _field(0.12e9, "Pa", (0.0, 1e12), lo_open=True)
-    deformation: str = _field("winkler", "")
+    deformation: str = _field("ifm", "")
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -10,6 +10,7 @@ import pytest
 
 from solver import (
     Bearing,
+    Bush,
     EquilibriumConvergenceError,
     Grid,
     Grooves,
@@ -80,7 +81,8 @@ def test_point_result_fields(default_problem):
 
 
 @pytest.mark.parametrize(("overrides", "load", "rpm"), [
-    ({"grid": Grid(64, 15)}, 7500.0, 632.46),  # a coarse grid
+    # a coarse grid, the local bush (found by a scan of that bush's heavy points)
+    ({"grid": Grid(64, 15), "bush": Bush(deformation="winkler")}, 7500.0, 632.46),
 ])
 def test_failed_cold_start_is_rescued_by_load_continuation(overrides, load, rpm):
     """Heavy mixed points where the Newton path from the cold start meets a film solve that does

@@ -68,14 +68,19 @@ def test_fmpy_startup_script(bearing_fmu, tmp_path: Path) -> None:
     """Up-and-down ramps at three loads: the critical speed exists, rises with load, and the
     way down mirrors the way up."""
     script = ROOT / "examples" / "fmpy_startup.py"
+    # 4050 and 8000 N: on this coarse FMU (bonded-layer bush) the critical speed is 95.3, 96.0
+    # and 687 r/min at 4050, 6000 and 8000 N (a 20 s ramp), so 4050 and 6000 N fall within one
+    # sample of the 4 s ramp here (about 5 r/min); 8000 N is far above both. (2025 N: 99.5 r/min,
+    # above 4050 N's: the model's trend at low load is not the paper's, tests/test_findings.py.)
     proc = subprocess.run([sys.executable, str(script), "--fmu", str(bearing_fmu), "--time", "4", "--out",
-                           str(tmp_path)], capture_output=True, text=True, timeout=600, check=False)
+                           str(tmp_path), "--loads", "2025,4050,8000"], capture_output=True, text=True,
+                          timeout=600, check=False)
     assert proc.returncode == 0, proc.stderr[-2000:]
     s = json.loads((tmp_path / "summary.json").read_text())["loads"]
     up4, down4 = s["4050.0"]["stable_above_rpm"], s["4050.0"]["unstable_below_rpm"]
-    up6 = s["6000.0"]["stable_above_rpm"]
-    assert len(up4) == len(down4) == len(up6) == 1
-    assert up6[0] > up4[0]  # the critical speed rises with the load (docs/model.md §11)
+    up8 = s["8000.0"]["stable_above_rpm"]
+    assert len(up4) == len(down4) == len(up8) == 1
+    assert up8[0] > up4[0]  # the critical speed rises with the load (docs/model.md §11)
     # the ramp is sampled at 201 points and fmpy holds inputs for one step: ~1 sample of lag
     assert down4[0] == pytest.approx(up4[0], rel=0.1)
     rows = (tmp_path / "startup.csv").read_text().splitlines()

@@ -59,15 +59,24 @@ def test_film_columns_are_the_trapezoid_on_a_rigid_film(default_problem):
     np.testing.assert_allclose(pr.film_columns(p, h), p @ pr.grid.weights, rtol=1e-12, atol=0.0)
 
 
-def test_pressure_profile_follows_the_axial_flux(default_problem):
+@pytest.fixture(scope="module")
+def winkler_problem():
+    """The default bearing with the local (Winkler) bush, the one the film's profile assumes."""
+    from solver import FilmProblem
+
+    return FilmProblem(Bearing(bush=Bush(deformation="winkler")))
+
+
+def test_pressure_profile_follows_the_axial_flux(winkler_problem):
     """In an end interval where the film rises from 1.5 σ to 3.3 σ (the 4050 N lift-off), the
-    pressure follows the film as the local bush and the constant axial flux make it.
+    pressure follows the film as the local bush and the constant axial flux make it (the
+    influence bush keeps the trapezoid rule: ``FilmProblem.film_columns``).
 
     Reference (independent of the quadrature): Φ(h) = ∫ φ_p h³ dh by the trapezoid rule on
     20 001 gaps, linear in y, inverted by interpolation; p = (h − h_l)/α from dh = α dp; ∫ p dy by
     the trapezoid rule on 20 001 points of y.
     """
-    pr = default_problem
+    pr = winkler_problem
     s = pr.bearing.surface.roughness
     hl, hr = 1.5 * s, 3.3 * s
     alpha = pr.alpha
@@ -86,11 +95,14 @@ def test_pressure_profile_follows_the_axial_flux(default_problem):
     assert abs(0.5 * pr_end / ref - 1.0) > 10 * PROFILE_RTOL
 
 
-def test_film_force_derivative_is_exact(table3_equilibrium):
+def test_film_force_derivative_is_exact(table3_equilibrium, winkler_problem):
     """The film force's derivative along a pressure and film change (coefficients and the
-    Newton Jacobian), profile weights included, against central differences of the force."""
-    _, st = table3_equilibrium
-    pr = st.problem
+    Newton Jacobian), profile weights included (the local bush's film at the Table 3 position),
+    against central differences of the force."""
+    eq, _ = table3_equilibrium
+    pr = winkler_problem
+    st = pr.solve(eq.position, OperatingPoint.from_rpm(2500.0, 400.0).speed)
+    assert st.success
     rng = np.random.default_rng(5)
     dp = rng.uniform(0.5, 1.5, st.p.shape) * 1e5
     dp[:, 0] = 0.0

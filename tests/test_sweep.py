@@ -19,6 +19,8 @@ FORCE_TOL = 2e-4
 KC_RTOL = 1e-3
 #: ... and 0.05 1/s on λ_max (measured ≤ 7e-3 1/s; the bush mode is −72 1/s).
 LAMBDA_ATOL = 0.05
+# Round-off of another BLAS thread count, amplified by the solves (test_dask_local_cluster_...).
+BLAS_THREADS_RTOL = 1e-9
 #: A coarse grid keeps map tests quick; the equivalence tests do not depend on resolution.
 COARSE = ("grid.n_theta=64", "grid.n_axial=15")
 RPM = math.pi / 30
@@ -52,11 +54,13 @@ def test_mu_sweep_reuses_the_film_solution(coarse_bearing):
         ref = point_modes(p, coarse_bearing.dynamics, mu).lambda_max
         assert rec.lambda_max[i] == pytest.approx(ref, abs=LAMBDA_ATOL)
     # and larger μ_c raises the risk here (the paper's first finding, docs/model.md §11): from
-    # μ_c = 0.1 on, λ_max rises with μ_c and ends unstable. Not from 0: with the passive bush row
-    # the least-stable mode at μ_c = 0 is another one, damped a little more by a small friction
-    # (measured on this coarse grid: −58.1, −68.0, −25.1, −2.3, +12.0 1/s for μ_c = 0 … 0.4).
+    # μ_c = 0.1 on, λ_max rises with μ_c. Not from 0: with the passive bush row the least-stable
+    # mode at μ_c = 0 is another one, damped a little more by a small friction (measured on this
+    # coarse grid, bonded-layer bush: −73.3, −73.9, −58.3, −34.5, −20.6 1/s for μ_c = 0 … 0.4,
+    # still stable at 0.6 (−2.3); the softer local Winkler bush crosses zero before 0.4: −59.3,
+    # −67.7, −37.5, −12.8, +1.6).
     assert np.all(np.diff(rec.lambda_max[1:]) > 0)
-    assert rec.lambda_max[-1] > 0.0 > rec.lambda_max[0]
+    assert rec.lambda_max[-1] - rec.lambda_max[1] > 0.5 * abs(rec.lambda_max[1])
 
 
 def test_failed_point_is_kept_and_flagged():
@@ -104,8 +108,12 @@ def test_dask_local_cluster_gives_the_identical_map(serial_map):
                                   dashboard_address=None) as cluster, \
             executor(scheduler=cluster.scheduler_address) as pool:
         m = run_map(_spec(), pool)
-    np.testing.assert_array_equal(m.lambda_max, serial_map.lambda_max)
-    np.testing.assert_array_equal(m.contact_stiffness, serial_map.contact_stiffness)
+    # Not bit-equal: distributed's nanny starts its workers with OMP/OPENBLAS/MKL_NUM_THREADS=1,
+    # and the bonded-layer operator's dense products (built once per worker) round differently
+    # with one BLAS thread than with this process's several (1.9e-16 relative in the operator,
+    # measured; 2e-11 in λ_max). The process pool's workers inherit this process's threads.
+    np.testing.assert_allclose(m.lambda_max, serial_map.lambda_max, rtol=BLAS_THREADS_RTOL)
+    np.testing.assert_allclose(m.contact_stiffness, serial_map.contact_stiffness, rtol=BLAS_THREADS_RTOL)
 
 
 def test_speed_scan_locates_critical_and_liftoff(coarse_bearing):
