@@ -58,7 +58,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--grids", nargs="+", default=["160x41", "320x81"])
     ap.add_argument("--no-scan", action="store_true")
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--bush", default=None, help="bush.deformation (winkler, ifm, rigid)")
+    ap.add_argument("--bush", default="winkler",
+                    help="bush.deformation (winkler, ifm, rigid); default winkler, the bush "
+                         "tests/test_mesh.py pins and docs/validation.md §3 reports")
     args = ap.parse_args(argv)
 
     import numpy as np
@@ -66,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     from solver import Bearing, Bush, FilmProblem, OperatingPoint, solve_point
     from solver.sweep import SpeedScanTask, scan_speed
 
-    bush = Bush() if args.bush is None else Bush(deformation=args.bush)
+    bush = Bush(deformation=args.bush)
     out: dict = {"grids": args.grids, "bush": bush.deformation, "points": {}, "scans": {},
                  "warm_median_s": {}}
     for name in args.grids:
