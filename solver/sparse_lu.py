@@ -4,8 +4,9 @@ Every film Newton step, every linearisation and every influence-bush inner solve
 matrix on one fixed pattern: the five-point stencil of the unknown nodes (the ruptured rows are
 held as explicit zeros plus the diagonal, so they keep the pattern). SuperLU's minimum-degree
 order (``MMD_AT_PLUS_A``) depends on that pattern only, not on the values (explicit zeros
-count), and computing it took about 30 % of each factorisation (3.9 against 5.6 ms on the
-default grid, ``benchmarks/bench_lu.py``). So the order is computed once per pattern, the
+count), and computing it took 8–20 % of each factorisation on the default grid (the
+factorisation in the precomputed order 0.80–0.92× SuperLU's own, medians of 41, interleaved,
+in three runs). So the order is computed once per pattern, the
 matrix is assembled directly in that order, and SuperLU factorises it in its natural order:
 the same elimination order, the same threshold pivoting on the original diagonal, the same
 fill (``tests/test_reynolds.py`` compares against ``splu(..., permc_spec="MMD_AT_PLUS_A")``).
