@@ -1,7 +1,7 @@
 """Mesh convergence on the default bearing with the Winkler bush: 160 × 41 (the paper's grid)
 against 320 × 81. The bush model is pinned so that the measured values quoted here stay the
-ones tested; the influence bush (``ifm``) is measured in docs/validation.md §3 (its 320 × 81
-point takes about a minute, too long for the scans in CI).
+ones tested. The bonded-layer bush (``ifm``, the default) is tested on the same four points
+for film force and k_ξξ; its crossing scans are measured in docs/validation.md §3, not here.
 
 Reference: the same model on the finer grid (mesh convergence is the only outside reference for
 discretisation error). Groove edges are placed at their true angle inside the face interval
@@ -47,12 +47,12 @@ SCAN_RPM = np.geomspace(10.0, 2000.0, 20)
 
 
 @functools.cache
-def _point(grid: Grid, load: float, rpm: float):
-    return solve_point(Bearing(grid=grid, bush=BUSH), OperatingPoint.from_rpm(load, rpm))
+def _point(grid: Grid, load: float, rpm: float, bush: Bush = BUSH):
+    return solve_point(Bearing(grid=grid, bush=bush), OperatingPoint.from_rpm(load, rpm))
 
 
-def _pair(load: float, rpm: float):
-    return _point(COARSE, load, rpm), _point(FINE, load, rpm)
+def _pair(load: float, rpm: float, bush: Bush = BUSH):
+    return _point(COARSE, load, rpm, bush), _point(FINE, load, rpm, bush)
 
 
 @pytest.mark.slow
@@ -71,6 +71,36 @@ def test_film_force_mesh_converged(load, rpm):
 ])
 def test_stiffness_mesh_converged(load, rpm):
     coarse, fine = _pair(load, rpm)
+    assert coarse.coefficients.k[0, 0] == pytest.approx(fine.coefficients.k[0, 0], rel=MESH_RTOL)
+
+
+# The bonded-layer bush, the default: the same two criteria at the same four points. Its film
+# force takes the trapezoid rule along the axis (FilmProblem.film_columns), which at 8000 N
+# leaves it just outside.
+IFM_BUSH = Bush(deformation="ifm")
+IFM_HEAVY_F_REASON = (
+    "8000 N, 100 r/min, bonded-layer bush: film force -1.04 % against 320 x 81 (k_xx -0.07 %); "
+    "the axial-flux profile that brings the Winkler bush's to -0.61 % assumes the local bush and "
+    "made the bonded layer's k_xx worse (+2.12 %): docs/validation.md §3"
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("load", "rpm"), [
+    *POINTS[:3],
+    pytest.param(*POINTS[3], marks=pytest.mark.xfail(strict=True, reason=IFM_HEAVY_F_REASON)),
+])
+def test_film_force_mesh_converged_bonded_layer(load, rpm):
+    coarse, fine = _pair(load, rpm, IFM_BUSH)
+    fc = np.linalg.norm(coarse.equilibrium.film.film_force)
+    ff = np.linalg.norm(fine.equilibrium.film.film_force)
+    assert fc == pytest.approx(ff, rel=MESH_RTOL)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("load", "rpm"), POINTS)
+def test_stiffness_mesh_converged_bonded_layer(load, rpm):
+    coarse, fine = _pair(load, rpm, IFM_BUSH)
     assert coarse.coefficients.k[0, 0] == pytest.approx(fine.coefficients.k[0, 0], rel=MESH_RTOL)
 
 
