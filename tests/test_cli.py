@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -320,3 +321,19 @@ def test_demo_quick_writes_the_report(tmp_path: Path, capsys: pytest.CaptureFixt
     assert main(["demo", "--quick", "--out", str(tmp_path), "--json"]) == 0
     again = json.loads(capsys.readouterr().out)
     assert not any(f["built"] for f in again["fmus"].values())
+
+
+def test_blas_threads_default_to_one_and_the_users_setting_stays(monkeypatch, capsys):
+    """Each worker of --workers N is a process: the CLI asks BLAS for one thread each (unless the
+    user set a count), set before the subcommand imports NumPy (measured: the default FMU table,
+    2 workers, 118.6 s with OpenBLAS's own thread count, 30.0 s with one)."""
+    from wlbfmu.cli import BLAS_THREAD_VARS
+
+    for var in BLAS_THREAD_VARS:
+        monkeypatch.delenv(var, raising=False)
+    monkeypatch.setenv("MKL_NUM_THREADS", "3")
+    assert main(["config"]) == 0
+    capsys.readouterr()
+    assert os.environ["OPENBLAS_NUM_THREADS"] == "1"
+    assert os.environ["OMP_NUM_THREADS"] == "1"
+    assert os.environ["MKL_NUM_THREADS"] == "3"

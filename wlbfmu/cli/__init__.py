@@ -12,6 +12,7 @@ the package ends in a traceback.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
@@ -31,6 +32,9 @@ from . import simulate as simulate_cmd
 from . import sweep as sweep_cmd
 
 __all__ = ["main"]
+
+#: The thread counts of the BLAS builds NumPy and SciPy may load (OpenBLAS, MKL, OpenMP).
+BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")
 
 #: Exit status for a usage or input error: a bad value, configuration or signal mapping, or an
 #: optional package that is not installed.
@@ -92,6 +96,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     int
         Exit status: 0 success, 2 usage or input error, 3 a solve or run that failed.
     """
+    # One BLAS thread per process unless the user set one (before NumPy loads, which the
+    # subcommands import in ``run``): the solver is single-threaded by design, and with
+    # --workers N each worker is a process whose multithreaded BLAS (the bonded-layer bush's
+    # GMRES and FFT products) oversubscribes the cores. The default FMU table, 2 workers, took
+    # 118.6 s with OpenBLAS's own thread count and 30.0 s with one.
+    for var in BLAS_THREAD_VARS:
+        os.environ.setdefault(var, "1")
     try:
         args = build_parser().parse_args(argv)
     except SystemExit as exc:  # --help, --version (0) and usage errors (2), already printed
@@ -105,7 +116,5 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:
         # The reader went away (e.g. `wlbfmu config | head`): stop quietly, and point stdout at
         # devnull so the interpreter's final flush does not raise again.
-        import os
-
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
