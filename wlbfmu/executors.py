@@ -34,6 +34,14 @@ def executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Executo
     Yields
     ------
     concurrent.futures.Executor or None
+
+    Notes
+    -----
+    The local workers are forked and keep this process's BLAS thread count. The solver is
+    single-threaded, so from a script set ``OPENBLAS_NUM_THREADS=1`` (or ``MKL_NUM_THREADS``,
+    ``OMP_NUM_THREADS``) before NumPy is imported, as the command line does: with the
+    bonded-layer bush, two workers each running several BLAS threads on two cores built the
+    default FMU table in 118.6 s instead of 28.2 s. Dask's workers start with one thread.
     """
     if scheduler:
         try:
