@@ -124,7 +124,7 @@ def two_block_solve(problem, lu, jh, factor, dpc, cav, r_phi, r_psi, rtol):
     Parameters
     ----------
     lu : OrderedLU or SuperLU
-        Factorisation of L (ruptured rows held): anything with ``solve`` of (n,) and (n, k).
+        Factorisation of L (ruptured rows held): anything whose ``solve`` takes an (n, k) block.
     jh : ndarray (n_theta, nu, 5)
         ∂R/∂h stencil; ruptured rows are ignored here.
     factor, dpc : ndarray (n_theta, rows)
@@ -155,15 +155,12 @@ def two_block_solve(problem, lu, jh, factor, dpc, cav, r_phi, r_psi, rtol):
         out[:, :, 1:1 + nu] = v.T.reshape(k, nt, nu)
         return out
 
-    def lu_solve(v):  # SuperLU.solve takes a 1-D vector or an (n, k) block
-        return lu.solve(v) if v.shape[1] > 1 else lu.solve(v[:, 0])[:, None]
-
     def schur(x_flat):
         x = x_flat.reshape(k, nt * rows).T  # (nt·rows, k)
-        y = prolong(lu_solve(bmat @ x)) - dpc * x.T.reshape(k, nt, rows)
+        y = prolong(lu.solve(bmat @ x)) - dpc * x.T.reshape(k, nt, rows)
         return (x.T.reshape(k, nt, rows) + nonlocal_(factor * y)).ravel()
 
-    lphi = lu_solve(np.asarray(r_phi, dtype=float))
+    lphi = lu.solve(np.asarray(r_phi, dtype=float))
     rhs = (-np.asarray(r_psi, dtype=float).T.reshape(k, nt, rows)
            - nonlocal_(factor * prolong(lphi))).reshape(k, nt * rows)
     norms = np.linalg.norm(rhs, axis=1)
@@ -182,11 +179,11 @@ def two_block_solve(problem, lu, jh, factor, dpc, cav, r_phi, r_psi, rtol):
         xs, info = spla.gmres(op, (rhs / scale[:, None]).ravel(), rtol=rtol / math.sqrt(k),
                               atol=0.0, restart=60, maxiter=GMRES_MAXITER, callback=cb,
                               callback_type="pr_norm")
+        # a zero column's block of the Krylov space stays zero, and so does its solution
         x = xs.reshape(k, nt * rows) * scale[:, None]
-        x[~live] = 0.0
         total = counter[0]
     ds = x.T.copy()
-    dp = -(lphi + lu_solve(bmat @ ds))
+    dp = -(lphi + lu.solve(bmat @ ds))
     return dp, ds, total, info == 0
 
 

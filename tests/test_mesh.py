@@ -55,25 +55,6 @@ def _pair(load: float, rpm: float, bush: Bush = BUSH):
     return _point(COARSE, load, rpm, bush), _point(FINE, load, rpm, bush)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("load", "rpm"), POINTS)
-def test_film_force_mesh_converged(load, rpm):
-    coarse, fine = _pair(load, rpm)
-    fc = np.linalg.norm(coarse.equilibrium.film.film_force)
-    ff = np.linalg.norm(fine.equilibrium.film.film_force)
-    assert fc == pytest.approx(ff, rel=MESH_RTOL)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize(("load", "rpm"), [
-    *POINTS[:3],
-    pytest.param(*POINTS[3], marks=pytest.mark.xfail(strict=True, reason=HEAVY_K_REASON)),
-])
-def test_stiffness_mesh_converged(load, rpm):
-    coarse, fine = _pair(load, rpm)
-    assert coarse.coefficients.k[0, 0] == pytest.approx(fine.coefficients.k[0, 0], rel=MESH_RTOL)
-
-
 # The bonded-layer bush, the default: the same two criteria at the same four points. Its film
 # force takes the trapezoid rule along the axis (FilmProblem.film_columns), which at 8000 N
 # leaves it just outside.
@@ -85,22 +66,32 @@ IFM_HEAVY_F_REASON = (
 )
 
 
+def _cases(heavy_xfail: dict[str, str]) -> list:
+    """(bush, load, rpm) for both bushes at the four points; the heavy point of a bush named in
+    ``heavy_xfail`` is a strict xfail with that reason."""
+    out = []
+    for bush in (BUSH, IFM_BUSH):
+        name = bush.deformation
+        for point in POINTS:
+            reason = heavy_xfail.get(name) if point == POINTS[3] else None
+            marks = pytest.mark.xfail(strict=True, reason=reason) if reason else ()
+            out.append(pytest.param(bush, *point, marks=marks, id=f"{name}-{point[0]:g}-{point[1]:g}"))
+    return out
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize(("load", "rpm"), [
-    *POINTS[:3],
-    pytest.param(*POINTS[3], marks=pytest.mark.xfail(strict=True, reason=IFM_HEAVY_F_REASON)),
-])
-def test_film_force_mesh_converged_bonded_layer(load, rpm):
-    coarse, fine = _pair(load, rpm, IFM_BUSH)
+@pytest.mark.parametrize(("bush", "load", "rpm"), _cases({"ifm": IFM_HEAVY_F_REASON}))
+def test_film_force_mesh_converged(bush, load, rpm):
+    coarse, fine = _pair(load, rpm, bush)
     fc = np.linalg.norm(coarse.equilibrium.film.film_force)
     ff = np.linalg.norm(fine.equilibrium.film.film_force)
     assert fc == pytest.approx(ff, rel=MESH_RTOL)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("load", "rpm"), POINTS)
-def test_stiffness_mesh_converged_bonded_layer(load, rpm):
-    coarse, fine = _pair(load, rpm, IFM_BUSH)
+@pytest.mark.parametrize(("bush", "load", "rpm"), _cases({"winkler": HEAVY_K_REASON}))
+def test_stiffness_mesh_converged(bush, load, rpm):
+    coarse, fine = _pair(load, rpm, bush)
     assert coarse.coefficients.k[0, 0] == pytest.approx(fine.coefficients.k[0, 0], rel=MESH_RTOL)
 
 
