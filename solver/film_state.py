@@ -117,6 +117,19 @@ class FilmState:
         out[:, :, 1:1 + nu] = sol.T.reshape(4, nt, nu)
         return out[:2], out[2:]
 
+    def _ifm_right_hand_sides(self) -> tuple[np.ndarray, np.ndarray]:
+        """(r_Φ, r_Ψ) of the perturbations (e_ξ, e_κ, v_ξ, v_κ) in the two-block system of
+        :func:`solver.film_ifm.two_block_solve`: (n_theta·nu, 4) and (n_theta·rows, 4).
+
+        A position moves the rigid gap by −n, so the contact moves the non-local deformation by
+        N (f dp_c/dh n); a velocity moves neither.
+        """
+        g = self.problem.grid
+        dn = self.dpc * self.factor
+        r_psi = np.zeros((4, g.n_theta, g.rows))
+        r_psi[:2] = self.problem.nonlocal_deformation(dn * np.stack([g.cos, g.sin])[:, :, None])
+        return np.column_stack([self.ge, self.gv]), r_psi.reshape(4, -1).T
+
     def _ifm_sensitivities(self, positions_only: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """(dp, ds) of the perturbations (e_ξ, e_κ, v_ξ, v_κ), influence bush (cached).
 
@@ -128,7 +141,6 @@ class FilmState:
             from .film_ifm import JACOBIAN_RTOL, SENSITIVITY_RTOL, two_block_solve
 
             pr = self.problem
-            g = pr.grid
             if positions_only and self._lu is None and self._lu_last_step is not None:
                 # The Newton search's Jacobian: δp eliminated with the last step's LU (same
                 # ruptured set, a quadratically small step away), as the Winkler solve does.
@@ -137,15 +149,10 @@ class FilmState:
                 if self._lu is None:
                     self._lu = self.problem.factorise(self.jac)
                 lu = self._lu
-            dn = self.dpc * self.factor
-            r_psi = np.zeros((g.n_theta * g.rows, 4))
-            for j, n in enumerate((g.cos, g.sin)):
-                r_psi[:, j] = pr.nonlocal_deformation(dn * n[:, None]).ravel()
+            r_phi, r_psi = self._ifm_right_hand_sides()
             rtol = JACOBIAN_RTOL if positions_only else SENSITIVITY_RTOL
             dp, ds, _, ok = two_block_solve(pr, lu, self.jh, self.factor, self.dpc,
-                                            self.cavitated,
-                                            np.column_stack([self.ge, self.gv])[:, :need],
-                                            r_psi[:, :need], rtol)
+                                            self.cavitated, r_phi[:, :need], r_psi[:, :need], rtol)
             if not ok:
                 raise ReynoldsConvergenceError("linearised influence-bush film (GMRES)",
                                                GMRES_MAXITER_REPORT, SENSITIVITY_RTOL, self.solution())

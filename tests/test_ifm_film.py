@@ -117,11 +117,7 @@ def test_stacked_gmres_meets_every_columns_tolerance(table3_ifm):
     g = pr.grid
     nt, rows, nu = g.n_theta, g.rows, g.unknown_rows
     rtol = 1e-7
-    dn = st.dpc * st.factor
-    r_phi = np.column_stack([st.ge, st.gv])
-    r_psi = np.zeros((nt * rows, 4))
-    for j, n in enumerate((g.cos, g.sin)):
-        r_psi[:, j] = pr.nonlocal_deformation(dn * n[:, None]).ravel()
+    r_phi, r_psi = st._ifm_right_hand_sides()
     lu = spla.splu(st.jac, permc_spec="MMD_AT_PLUS_A")
     dp, ds, _, ok = two_block_solve(pr, lu, st.jh, st.factor, st.dpc, st.cavitated, r_phi, r_psi, rtol)
     assert ok
