@@ -1,7 +1,7 @@
 """Mesh convergence on the default bearing with the Winkler bush: 160 × 41 (the paper's grid)
 against 320 × 81. The bush model is pinned so that the measured values quoted here stay the
 ones tested. The bonded-layer bush (``ifm``, the default) is tested on the same four points
-for film force and k_ξξ; its crossing scans are measured in docs/validation.md §3, not here.
+for film force and k_ξξ, and for its critical and lift-off speeds with the default bush row.
 
 Reference: the same model on the finer grid (mesh convergence is the only outside reference for
 discretisation error). Groove edges are placed at their true angle inside the face interval
@@ -150,16 +150,17 @@ SCAN_DYNAMICS = Dynamics(bush_coupling="eq31")
 
 
 @functools.cache
-def _scan(grid: Grid, load: float, dynamics: Dynamics = SCAN_DYNAMICS):
-    task = SpeedScanTask(Bearing(grid=grid, bush=BUSH, dynamics=dynamics), load,
+def _scan(grid: Grid, load: float, dynamics: Dynamics = SCAN_DYNAMICS, bush: Bush = BUSH):
+    task = SpeedScanTask(Bearing(grid=grid, bush=bush, dynamics=dynamics), load,
                          tuple(omega(n) for n in SCAN_RPM), SCAN_MU)
     s = scan_speed(task)
     assert all(c.converged for c in (*s.critical, *s.liftoff))
     return s
 
 
-def _crossing(grid: Grid, load: float, kind: str, dynamics: Dynamics = SCAN_DYNAMICS) -> float:
-    found = getattr(_scan(grid, load, dynamics), kind)
+def _crossing(grid: Grid, load: float, kind: str, dynamics: Dynamics = SCAN_DYNAMICS,
+              bush: Bush = BUSH) -> float:
+    found = getattr(_scan(grid, load, dynamics, bush), kind)
     assert len(found) == 1, (grid, load, kind, found)
     return found[0].speed
 
@@ -197,6 +198,20 @@ def test_default_row_critical_speed_mesh_converged(load):
     assert passive.bush_coupling == "passive"
     assert _crossing(COARSE, load, "critical", passive) == pytest.approx(
         _crossing(FINE, load, "critical", passive), rel=CROSSING_RTOL)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["critical", "liftoff"])
+@pytest.mark.parametrize("load", [2025.0, 4050.0])
+def test_bonded_layer_crossing_speeds_mesh_converged(load, kind):
+    """The product's defaults (bonded-layer bush, passive bush row): critical and lift-off speeds,
+    160 × 41 against 320 × 81 (measured 84.8 / 85.4 and 457.5 / 456.8 r/min at 2025 N, 65.6 /
+    66.1 and 871.4 / 877.0 at 4050 N: −0.65, +0.16, −0.75, −0.64 %)."""
+    passive = Dynamics()
+    assert passive.bush_coupling == "passive"
+    assert Bush().deformation == "ifm"  # the product's default
+    assert _crossing(COARSE, load, kind, passive, IFM_BUSH) == pytest.approx(
+        _crossing(FINE, load, kind, passive, IFM_BUSH), rel=CROSSING_RTOL)
 
 
 # Near the 4050 N lift-off the last contact sits in the end cells; 41 against 81 axial nodes,
