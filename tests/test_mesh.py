@@ -59,7 +59,8 @@ def _pair(load: float, rpm: float, bush: Bush = BUSH):
 # force takes the trapezoid rule along the axis (FilmProblem.film_columns), which at 8000 N
 # leaves it just outside. Its k_ξξ at 8000 N passes against 320 × 81 (−0.07 %), but the fine grids
 # do not settle there (320 … 960 × 81 give 714–755 · 10⁶ N/m: the influence operator's loads take
-# full cells next to the groove edges; docs/validation.md §3): read that pass as within ±3 %.
+# full cells next to the groove edges; weighting them by the cell widths settles the fine grids
+# but stalled a rig point, docs/validation.md §3): read that pass as within ±3 %.
 IFM_BUSH = Bush(deformation="ifm")
 IFM_HEAVY_F_REASON = (
     "8000 N, 100 r/min, bonded-layer bush: film force -1.04 % against 320 x 81 (k_xx -0.07 %); "
