@@ -26,6 +26,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .constants import GAP_FLOOR_BLEND
+
 # Gauss–Legendre nodes on [0, 1] for the mean-gap integral of the contact factor (φ_c is the
 # exponential of a cubic: 12 points integrate it to ~1e-15).
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
@@ -75,13 +77,19 @@ def shear_factor(H):
 
 @njit(cache=True)
 def face_conductance(h, h_floor, sigma, inv12eta, rough):
-    """g = φ_p(H) h³/(12 η) and dg/dh at a face; h below ``h_floor`` is held at the floor."""
-    if h > h_floor:
+    """g = φ_p(H) h³/(12 η) and dg/dh at a face; h below ``h_floor`` is held at the floor, through
+    a blend with a continuous slope (``GAP_FLOOR_BLEND``; twin: ``flow_factors.floored_gap``)."""
+    d = GAP_FLOOR_BLEND * h_floor
+    if h >= h_floor + d:
         hf = h
         act = 1.0
-    else:
+    elif h <= h_floor - d:
         hf = h_floor
         act = 0.0
+    else:
+        t = h - h_floor + d
+        hf = h_floor + t * t / (4.0 * d)
+        act = t / (2.0 * d)
     if rough:
         e = math.exp(-0.56 * hf / sigma)
         phi = 1.0 - 0.9 * e

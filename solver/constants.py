@@ -12,7 +12,8 @@ from __future__ import annotations
 import math
 
 __all__ = [
-    "DEFAULT_LOAD_N", "DEFAULT_SPEED_RPM", "FRICTION_RANGE", "LOAD_RANGE_N", "RAD_S_PER_RPM",
+    "DEFAULT_LOAD_N", "DEFAULT_SPEED_RPM", "FRICTION_RANGE", "GAP_FLOOR_BLEND", "LOAD_RANGE_N",
+    "RAD_S_PER_RPM",
     "SPEED_CHECK_RPM", "SPEED_RANGE_RAD_S", "SPEED_RANGE_RPM",
 ]
 
@@ -41,3 +42,10 @@ FRICTION_RANGE = (0.0, 2.0)
 #: and shaft speed n [r/min].
 DEFAULT_LOAD_N = 2500.0
 DEFAULT_SPEED_RPM = 400.0
+
+#: Half-width of the gap floor's blend in the Poiseuille conductance, as a fraction of the floor
+#: h_f [-]. The conductance holds the floor's value below h_f (1 − b) and follows the gap above
+#: h_f (1 + b); a quadratic joins the two with a continuous slope (docs/model.md §4). With a
+#: kink at h_f the film Newton swung one node across the floor at every step and stalled (the
+#: rig, 0.2 MPa, 110 r/min, with the bonded layer's loads over their cells' widths).
+GAP_FLOOR_BLEND = 0.1

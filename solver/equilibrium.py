@@ -225,7 +225,7 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
     From no guess, a start that fails is retried by continuation in load (:func:`_load_continuation`):
     heavy mixed points, where the Newton path from the Ocvirk start meets a film solve that does
     not converge (the active set cycles where the film is below its gap floor; seen on coarse
-    grids, e.g. 64 × 15 at 7.5 kN, 632 r/min, and on 48 × 11 at 6.5–8 kN). Only
+    grids, e.g. 64 × 15 at 8 kN, 399 r/min with the local bush). Only
     a failure of that as well is raised, as the direct attempt's error.
 
     Parameters

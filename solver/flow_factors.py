@@ -17,7 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["contact_factor", "mean_gap", "poiseuille_content", "pressure_factor", "shear_factor"]
+from .constants import GAP_FLOOR_BLEND
+
+__all__ = ["contact_factor", "floored_gap", "mean_gap", "poiseuille_content", "pressure_factor",
+           "shear_factor"]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
 
@@ -29,20 +32,35 @@ def pressure_factor(H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return 1.0 - 0.9 * e, 0.504 * e
 
 
+def floored_gap(h: np.ndarray, h_floor: float) -> tuple[np.ndarray, np.ndarray]:
+    """The gap the conductance sees, h_c(h) ≥ h_floor, and dh_c/dh [m, -].
+
+    h_c = h above h_f (1 + b), h_f below h_f (1 − b), and h_f + (h − h_f + b h_f)² / (4 b h_f)
+    between, b = ``GAP_FLOOR_BLEND``: value and slope continuous (docs/model.md §4).
+    """
+    h = np.asarray(h, dtype=float)
+    d = GAP_FLOOR_BLEND * h_floor
+    t = np.clip(h - h_floor + d, 0.0, 2.0 * d)
+    blend = np.abs(h - h_floor) < d
+    hc = np.where(blend, h_floor + t * t / (4.0 * d), np.maximum(h, h_floor))
+    dhc = np.where(blend, t / (2.0 * d), np.where(h > h_floor, 1.0, 0.0))
+    return hc, dhc
+
+
 def poiseuille_content(h: np.ndarray, h_floor: float, sigma: float,
                        rough: bool) -> tuple[np.ndarray, np.ndarray]:
     """φ_p h³ and its h-derivative [m³, m²]: the Poiseuille conductance times 12 η.
 
-    ``h`` below ``h_floor`` is held at the floor (derivative 0 there); ``rough`` False: φ_p = 1.
+    ``h`` below ``h_floor`` is held at the floor (:func:`floored_gap`); ``rough`` False: φ_p = 1.
     The twin of the kernel's ``face_conductance`` (:mod:`solver._film_jit`) without its 1/(12 η).
     """
-    hc = np.maximum(h, h_floor)
+    hc, dhc = floored_gap(h, h_floor)
     if rough:
         phi, dphi = pressure_factor(hc / sigma)
         dphi = dphi / sigma
     else:
         phi, dphi = np.ones_like(hc), np.zeros_like(hc)
-    return phi * hc**3, np.where(h > h_floor, dphi * hc**3 + 3.0 * phi * hc**2, 0.0)
+    return phi * hc**3, dhc * (dphi * hc**3 + 3.0 * phi * hc**2)
 
 
 def shear_factor(H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

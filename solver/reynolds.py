@@ -140,6 +140,9 @@ class FilmProblem:
             self.alpha = self.influence.self_coefficient
         else:
             self.alpha = bearing.bush.compliance
+        # each node's cell width, for the bush's loads (nonlocal_deformation); None without edges
+        width = self.grid.cell_width
+        self._load_width = None if np.all(width == 1.0) else width[:, None]
         self.rough = not bearing.surface.smooth
         C = bearing.geometry.clearance
         sigma = bearing.surface.roughness
@@ -335,8 +338,17 @@ class FilmProblem:
         return float(self.theta_step * np.dot(self.grid.cell_width, cols))
 
     def nonlocal_deformation(self, q: np.ndarray) -> np.ndarray:
-        """(A − α I) q: the non-local part of the influence-bush deformation [m]."""
-        return self.influence.apply(q) - self.alpha * q
+        """(A − α I)(w q): the non-local part of the influence-bush deformation [m].
+
+        A is built for full cells; each node's load acts over its own cell's width w
+        (``FilmGrid.cell_width``), as in the film's force and load balance, so a land node next
+        to a groove edge loads the bush with the land it really has. Without the weights the
+        bonded layer's k_ξξ at 8000 N, 100 r/min scattered over ±2.8 % from 320 to 960 × 81
+        nodes; with them it settles within 0.13 % (docs/validation.md §3). The local part α q
+        stays unweighted (weighting it too did not settle).
+        """
+        wq = q * self._load_width if self._load_width is not None else q
+        return self.influence.apply(wq) - self.alpha * wq
 
     def _local(self, hr, p):
         return local_film(self.table, hr, p, self.alpha, self.htol)

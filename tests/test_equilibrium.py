@@ -81,8 +81,10 @@ def test_point_result_fields(default_problem):
 
 
 @pytest.mark.parametrize(("overrides", "load", "rpm"), [
-    # a coarse grid, the local bush (found by a scan of that bush's heavy points)
-    ({"grid": Grid(64, 15), "bush": Bush(deformation="winkler")}, 7500.0, 632.46),
+    # a coarse grid, the local bush (found by a scan of that bush's heavy points, 5–8 kN ×
+    # 10–2000 r/min: since the gap floor's blend it is the only one of 144 whose direct attempt
+    # fails; it was 7.5 kN, 632 r/min before)
+    ({"grid": Grid(64, 15), "bush": Bush(deformation="winkler")}, 8000.0, 398.76),
 ])
 def test_failed_cold_start_is_rescued_by_load_continuation(overrides, load, rpm):
     """Heavy mixed points where the Newton path from the cold start meets a film solve that does

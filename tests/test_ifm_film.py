@@ -51,8 +51,13 @@ def test_complementarity_balance_and_deformation(table3_ifm):
     assert np.all(st.p[:, 1:1 + pr.grid.unknown_rows][st.cavitated] == 0.0)
     total = st.film_force + st.contact_force + np.array([2500.0, 0.0])
     assert np.linalg.norm(total) / 2500.0 <= FORCE_RTOL
-    # h − h_r is the bonded layer's response to the whole bore pressure, through the operator
-    u = pr.influence.apply(st.p + st.pc)
+    # h − h_r is the bonded layer's response to the whole bore pressure, through the operator:
+    # each node's load over its cell's width w (to the true groove edge), the self part α over
+    # the full cell (FilmProblem.nonlocal_deformation)
+    q = st.p + st.pc
+    w = pr.grid.cell_width[:, None]
+    assert np.any(w != 1.0)  # the default grooves put edges inside cells: the weights are tested
+    u = pr.influence.apply(w * q) + pr.alpha * (1.0 - w) * q
     h_expected = pr.rigid_film(st.position) + u
     assert np.abs(st.h - h_expected).max() <= DEFORMATION_TOL_SIGMA * b.surface.roughness
 

@@ -33,6 +33,37 @@ def test_flow_factor_scalars_match_numpy():
             assert (v, d) == pytest.approx((float(vn), float(dn)), rel=TWIN_RTOL, abs=1e-300)
 
 
+# The gap floor's blend (GAP_FLOOR_BLEND): a central difference of step 1e-6 h_f on a C¹ quadratic
+# join; its second derivative jumps at the blend's ends, so the error there is O(step), 1e-6.
+FLOOR_FD_RTOL = 1e-5
+
+
+@pytest.mark.parametrize("rough", [True, False])
+def test_face_conductance_floor_is_c1_and_matches_its_twin(rough):
+    """Kernel against the NumPy twin across the floor's blend, and the slope against finite
+    differences of the value (the slope is continuous: no jump at h_f or at the blend's ends)."""
+    from solver.constants import GAP_FLOOR_BLEND
+
+    hf, sigma, k = 0.5e-6, 1e-6, 1.0 / 12e-3
+    b = GAP_FLOOR_BLEND
+    h = hf * np.concatenate([np.linspace(0.5, 1.5, 201), [1 - b, 1 + b, 1.0, 2.0]])
+    step = 1e-6 * hf
+    scale = fj.face_conductance((1 + b) * hf, hf, sigma, k, rough)[1]  # the slope's size
+    for x in h:
+        g, dg = fj.face_conductance(x, hf, sigma, k, rough)
+        gn, dgn = ff.poiseuille_content(np.array(x), hf, sigma, rough)
+        assert (g, dg) == pytest.approx((float(gn) * k, float(dgn) * k), rel=TWIN_RTOL, abs=1e-300)
+        up = fj.face_conductance(x + step, hf, sigma, k, rough)[0]
+        down = fj.face_conductance(x - step, hf, sigma, k, rough)[0]
+        assert dg == pytest.approx((up - down) / (2 * step), rel=FLOOR_FD_RTOL, abs=FLOOR_FD_RTOL * scale)
+    # held at the floor below the blend, the gap itself above it
+    low = fj.face_conductance(0.5 * hf, hf, sigma, k, rough)
+    assert low[1] == 0.0
+    assert fj.face_conductance(hf, hf, sigma, k, rough)[0] > low[0]
+    assert fj.face_conductance(2 * hf, hf, sigma, k, rough)[0] == pytest.approx(
+        float(ff.poiseuille_content(np.array(2 * hf), 0.0 * hf + 1e-30, sigma, rough)[0]) * k, rel=TWIN_RTOL)
+
+
 @pytest.mark.parametrize("a", [0.5, 0.0, 1.0 / 3.0, 0.8, 1.0])
 def test_series_face_is_two_resistances_in_series(a):
     """series_face against an independent statement of the same physics and its derivatives.

@@ -56,16 +56,14 @@ def _pair(load: float, rpm: float, bush: Bush = BUSH):
 
 
 # The bonded-layer bush, the default: the same two criteria at the same four points. Its film
-# force takes the trapezoid rule along the axis (FilmProblem.film_columns), which at 8000 N
-# leaves it just outside. Its k_ξξ at 8000 N passes against 320 × 81 (−0.07 %), but the fine grids
-# do not settle there (320 … 960 × 81 give 714–755 · 10⁶ N/m: the influence operator's loads take
-# full cells next to the groove edges; weighting them by the cell widths settles the fine grids
-# but stalled a rig point, docs/validation.md §3): read that pass as within ±3 %.
+# force takes the trapezoid rule along the axis (FilmProblem.film_columns). At 8000 N its k_ξξ
+# on the default grid is +5.5 % from 320 × 81, which is itself settled there (the test below).
 IFM_BUSH = Bush(deformation="ifm")
-IFM_HEAVY_F_REASON = (
-    "8000 N, 100 r/min, bonded-layer bush: film force -1.04 % against 320 x 81 (k_xx -0.07 %); "
-    "the axial-flux profile that brings the Winkler bush's to -0.61 % assumes the local bush and "
-    "made the bonded layer's k_xx worse (+2.12 %): docs/validation.md §3"
+IFM_HEAVY_K_REASON = (
+    "8000 N, 100 r/min, bonded-layer bush: k_xx +5.5 % against 320 x 81 (7.64 / 7.24 e8 N/m; "
+    "F -0.5 %), circumferential: 160 x 81 gives 7.82e8, 320 x 41 7.31e8, 200 and 240 x 41 7.38 and "
+    "7.43e8; before the bush's loads took their cells' widths the default grid read 7.41e8, inside "
+    "a scatter of 7.14-7.55e8 over 320-960 x 81: docs/validation.md §3"
 )
 
 
@@ -83,7 +81,7 @@ def _cases(heavy_xfail: dict[str, str]) -> list:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("bush", "load", "rpm"), _cases({"ifm": IFM_HEAVY_F_REASON}))
+@pytest.mark.parametrize(("bush", "load", "rpm"), _cases({}))
 def test_film_force_mesh_converged(bush, load, rpm):
     coarse, fine = _pair(load, rpm, bush)
     fc = np.linalg.norm(coarse.equilibrium.film.film_force)
@@ -92,7 +90,8 @@ def test_film_force_mesh_converged(bush, load, rpm):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("bush", "load", "rpm"), _cases({"winkler": HEAVY_K_REASON}))
+@pytest.mark.parametrize(("bush", "load", "rpm"),
+                         _cases({"winkler": HEAVY_K_REASON, "ifm": IFM_HEAVY_K_REASON}))
 def test_stiffness_mesh_converged(bush, load, rpm):
     coarse, fine = _pair(load, rpm, bush)
     assert coarse.coefficients.k[0, 0] == pytest.approx(fine.coefficients.k[0, 0], rel=MESH_RTOL)
@@ -145,6 +144,18 @@ def test_groove_width_below_a_cell_is_resolved():
     assert k[0] > k[1] > k[2], k
     assert min(k[0] - k[1], k[1] - k[2]) > WIDTH_STEP_MIN * k[0], k
 
+
+
+@pytest.mark.slow
+def test_bonded_layer_heavy_point_fine_grids_agree():
+    """8000 N, 100 r/min with the bonded layer: 320 × 81 against 640 × 81, film force and k_ξξ
+    within 1 % (measured 5200.9 / 5204.8 N and 7.244 / 7.250 · 10⁸ N/m before the gap floor's
+    blend). Before the bush's loads took their cells' widths (FilmProblem.nonlocal_deformation)
+    k_ξξ was 7.415 / 7.139 · 10⁸ N/m there (3.9 % apart), and 320 … 960 × 81 scattered ±2.8 %."""
+    fine, ref = _point(FINE, *POINTS[3], IFM_BUSH), _point(REFERENCE_640, *POINTS[3], IFM_BUSH)
+    assert np.linalg.norm(fine.equilibrium.film.film_force) == pytest.approx(
+        np.linalg.norm(ref.equilibrium.film.film_force), rel=MESH_RTOL)
+    assert fine.coefficients.k[0, 0] == pytest.approx(ref.coefficients.k[0, 0], rel=MESH_RTOL)
 
 # The crossings of docs/validation.md §3 were first measured with Eq. 31's bush row; what they
 # probe is the film's mesh (rupture boundary, end cells). The default passive row's critical
