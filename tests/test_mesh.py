@@ -35,7 +35,8 @@ WIDTH_STEP_MIN = 1e-3
 # mixed point (40 % of W on the asperities).
 POINTS = [(2500.0, 400.0), (1000.0, 1000.0), (500.0, 2000.0), (8000.0, 100.0)]
 HEAVY_K_REASON = (
-    "8000 N, 100 r/min: k_xx -1.43 % against 320 x 81 (F -0.61 %), and 320 x 81 is not a converged "
+    "8000 N, 100 r/min: k_xx -1.35 % against 320 x 81 (F -0.61 %; -1.43 % before the gap floor's "
+    "blend), and 320 x 81 is not a converged "
     "reference there: 160 / 320 / 640 x 81 give 5.016 / 5.065 / 5.034 e8 N/m (the groove edge's "
     "position in its cell, 2/3, 1/3, 2/3), so the default grid is -0.8 % from 640 x 81; it was "
     "-4.5 % before the cells reached the true groove edges and the film force followed the axial "
@@ -57,13 +58,13 @@ def _pair(load: float, rpm: float, bush: Bush = BUSH):
 
 # The bonded-layer bush, the default: the same two criteria at the same four points. Its film
 # force takes the trapezoid rule along the axis (FilmProblem.film_columns). At 8000 N its k_ξξ
-# on the default grid is +5.5 % from 320 × 81, which is itself settled there (the test below).
+# on the default grid is +4.8 % from 320 × 81, which is itself settled there (the test below).
 IFM_BUSH = Bush(deformation="ifm")
 IFM_HEAVY_K_REASON = (
-    "8000 N, 100 r/min, bonded-layer bush: k_xx +5.5 % against 320 x 81 (7.64 / 7.24 e8 N/m; "
-    "F -0.5 %), circumferential: 160 x 81 gives 7.82e8, 320 x 41 7.31e8, 200 and 240 x 41 7.38 and "
-    "7.43e8; before the bush's loads took their cells' widths the default grid read 7.41e8, inside "
-    "a scatter of 7.14-7.55e8 over 320-960 x 81: docs/validation.md §3"
+    "8000 N, 100 r/min, bonded-layer bush: k_xx +4.8 % against 320 x 81 (7.60 / 7.24 e8 N/m; "
+    "F -0.5 %; 7.26 and 7.26e8 on 640 and 800 x 81), circumferential (before the gap floor's blend: "
+    "160 x 81 7.82e8, 320 x 41 7.31e8); before the bush's loads took their cells' widths the default "
+    "grid read 7.41e8, inside a scatter of 7.14-7.55e8 over 320-960 x 81: docs/validation.md §3"
 )
 
 
@@ -149,8 +150,8 @@ def test_groove_width_below_a_cell_is_resolved():
 @pytest.mark.slow
 def test_bonded_layer_heavy_point_fine_grids_agree():
     """8000 N, 100 r/min with the bonded layer: 320 × 81 against 640 × 81, film force and k_ξξ
-    within 1 % (measured 5200.9 / 5204.8 N and 7.244 / 7.250 · 10⁸ N/m before the gap floor's
-    blend). Before the bush's loads took their cells' widths (FilmProblem.nonlocal_deformation)
+    within 1 % (measured 5200.4 / 5204.3 N and 7.244 / 7.263 · 10⁸ N/m; 800 × 81: 5202.9 N,
+    7.257 · 10⁸ N/m). Before the bush's loads took their cells' widths (FilmProblem.nonlocal_deformation)
     k_ξξ was 7.415 / 7.139 · 10⁸ N/m there (3.9 % apart), and 320 … 960 × 81 scattered ±2.8 %."""
     fine, ref = _point(FINE, *POINTS[3], IFM_BUSH), _point(REFERENCE_640, *POINTS[3], IFM_BUSH)
     assert np.linalg.norm(fine.equilibrium.film.film_force) == pytest.approx(
