@@ -344,8 +344,8 @@ class FilmProblem:
         (``FilmGrid.cell_width``), as in the film's force and load balance, so a land node next
         to a groove edge loads the bush with the land it really has. Without the weights the
         bonded layer's k_ξξ at 8000 N, 100 r/min scattered over ±2.8 % from 320 to 960 × 81
-        nodes; with them it settles within 0.13 % (docs/validation.md §3). The local part α q
-        stays unweighted (weighting it too did not settle).
+        nodes; with them 320, 640 and 800 × 81 agree within 0.3 % (docs/validation.md §3). The
+        local part α q stays unweighted (weighting it too did not settle).
         """
         wq = q * self._load_width if self._load_width is not None else q
         return self.influence.apply(wq) - self.alpha * wq
