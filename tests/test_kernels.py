@@ -56,12 +56,13 @@ def test_face_conductance_floor_is_c1_and_matches_its_twin(rough):
         up = fj.face_conductance(x + step, hf, sigma, k, rough)[0]
         down = fj.face_conductance(x - step, hf, sigma, k, rough)[0]
         assert dg == pytest.approx((up - down) / (2 * step), rel=FLOOR_FD_RTOL, abs=FLOOR_FD_RTOL * scale)
-    # held at the floor below the blend, the gap itself above it
+    # held at the floor below the blend, the gap itself above it: φ_p(h/σ) h³/(12 η) at h = 2 h_f
     low = fj.face_conductance(0.5 * hf, hf, sigma, k, rough)
     assert low[1] == 0.0
     assert fj.face_conductance(hf, hf, sigma, k, rough)[0] > low[0]
+    phi = float(ff.pressure_factor(np.array(2 * hf / sigma))[0]) if rough else 1.0
     assert fj.face_conductance(2 * hf, hf, sigma, k, rough)[0] == pytest.approx(
-        float(ff.poiseuille_content(np.array(2 * hf), 0.0 * hf + 1e-30, sigma, rough)[0]) * k, rel=TWIN_RTOL)
+        phi * (2 * hf) ** 3 * k, rel=TWIN_RTOL, abs=0.0)
 
 
 @pytest.mark.parametrize("a", [0.5, 0.0, 1.0 / 3.0, 0.8, 1.0])

@@ -146,7 +146,6 @@ def test_groove_width_below_a_cell_is_resolved():
     assert min(k[0] - k[1], k[1] - k[2]) > WIDTH_STEP_MIN * k[0], k
 
 
-
 @pytest.mark.slow
 def test_bonded_layer_heavy_point_fine_grids_agree():
     """8000 N, 100 r/min with the bonded layer: 320 × 81 against 640 × 81, film force and k_ξξ
@@ -157,6 +156,7 @@ def test_bonded_layer_heavy_point_fine_grids_agree():
     assert np.linalg.norm(fine.equilibrium.film.film_force) == pytest.approx(
         np.linalg.norm(ref.equilibrium.film.film_force), rel=MESH_RTOL)
     assert fine.coefficients.k[0, 0] == pytest.approx(ref.coefficients.k[0, 0], rel=MESH_RTOL)
+
 
 # The crossings of docs/validation.md §3 were first measured with Eq. 31's bush row; what they
 # probe is the film's mesh (rupture boundary, end cells). The default passive row's critical
@@ -220,8 +220,8 @@ def test_default_row_critical_speed_mesh_converged(load):
 @pytest.mark.parametrize("load", [2025.0, 4050.0])
 def test_bonded_layer_crossing_speeds_mesh_converged(load, kind):
     """The product's defaults (bonded-layer bush, passive bush row): critical and lift-off speeds,
-    160 × 41 against 320 × 81 (measured 84.8 / 85.4 and 457.5 / 456.8 r/min at 2025 N, 65.6 /
-    66.1 and 871.4 / 877.0 at 4050 N: −0.65, +0.16, −0.75, −0.64 %)."""
+    160 × 41 against 320 × 81 (measured 84.9 / 85.4 and 457.6 / 456.8 r/min at 2025 N, 65.9 /
+    66.1 and 871.8 / 876.9 at 4050 N: −0.57, +0.18, −0.34, −0.59 %)."""
     passive = Dynamics()
     assert passive.bush_coupling == "passive"
     assert Bush().deformation == "ifm"  # the product's default
