@@ -186,8 +186,8 @@ def _film_with_speed_continuation(pr: FilmProblem, x: np.ndarray, speed: float,
     At a speed 4⁴ times lower the film pressure is small and the dry deformation is nearly the
     solution; each stage starts from the last converged one. A stage that fails is retried at
     the geometric mean of its speed and the last converged one (down to a ratio of
-    SPEED_RATIO_MIN). Returns the last state (``success`` False if the target was not reached)
-    and the film iterations spent.
+    SPEED_RATIO_MIN). Returns the film at ``speed``, or the stage that failed (``success``
+    False), and the film iterations spent.
     """
     ratio = SPEED_RATIO
     w = speed / ratio**SPEED_STAGES
@@ -195,23 +195,23 @@ def _film_with_speed_continuation(pr: FilmProblem, x: np.ndarray, speed: float,
     s = s0
     its = 0
     done = 0.0
-    st = None
     while True:
         trial = pr.solve(x, w, p0=p, s0=s, max_iterations=SPEED_STAGE_ITERATIONS)
         its += trial.iterations
         if trial.success:
-            st, p, s, done = trial, trial.p, trial.shift, w
             if w == speed:
-                return st, its
+                return trial, its
+            p, s, done = trial.p, trial.shift, w
             w = speed if abs(w * ratio) >= abs(speed) else w * ratio
         else:
             if done == 0.0 or ratio < SPEED_RATIO_MIN:
-                return (st if st is not None else trial), its
+                # The failed stage, never the last converged one: that film is at a lower speed
+                # and, returned with success True, would pass as the film at ``speed``.
+                return trial, its
             ratio = math.sqrt(ratio)
             w = done * ratio
             if abs(w) >= abs(speed):
                 w = speed
-    return st, its
 
 
 def _residual(st: FilmState, load: float) -> np.ndarray:

@@ -249,4 +249,5 @@ class FilmState:
             p_c=g.full(self.pc), film_force=self.film_force, contact_force=self.contact_force,
             iterations=self.iterations, residual=self.residual, success=self.success,
             cavitated_fraction=float(np.count_nonzero(self.cavitated)) / (g.n_theta * nu),
+            shift=None if self.shift is None else self.shift.copy(),
         )

@@ -39,6 +39,11 @@ class FilmSolution:
         Whether ``residual`` met the tolerance.
     cavitated_fraction : float
         Fraction of interior nodes held at p = 0.
+    shift : ndarray or None
+        The influence bush's non-local deformation on the solved rows (``bush.deformation =
+        "ifm"``; None for the other bushes) [m]. With ``p_h`` it is the whole state of the film:
+        a solve started from both starts where this one ended (from ``p_h`` alone the shift is
+        rebuilt in one pass that misses the contact's share).
     """
 
     theta: np.ndarray
@@ -52,6 +57,7 @@ class FilmSolution:
     residual: float
     success: bool
     cavitated_fraction: float
+    shift: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)

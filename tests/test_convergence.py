@@ -57,6 +57,13 @@ def _check_point(bearing, problem, load: float, rpm: float) -> None:
     total = eq.film.film_force + eq.film.contact_force + np.array([load, 0.0])
     assert np.linalg.norm(total) / load <= FORCE_TOL, where
     assert np.all(eq.film.p_h >= 0.0), where
+    # The film returned is the film at this speed and position: solved again there, from its own
+    # pressure, it converges and carries the same force (a film converged at another speed
+    # would not; a speed continuation once returned one, 3.6 r/min for the rig's 110).
+    again = problem.solve(eq.position, OperatingPoint.from_rpm(load, rpm).speed,
+                          p0=eq.film.p_h[:, :problem.grid.rows], s0=eq.film.shift)
+    assert again.success, where
+    assert np.linalg.norm(again.film_force - eq.film.film_force) / load <= FORCE_TOL, where
     assert np.all(np.isfinite(r.coefficients.k)), where
     assert np.all(np.isfinite(r.coefficients.b)), where
 
