@@ -76,20 +76,36 @@ def shear_factor(H):
 
 
 @njit(cache=True)
-def face_conductance(h, h_floor, sigma, inv12eta, rough):
-    """g = φ_p(H) h³/(12 η) and dg/dh at a face; h below ``h_floor`` is held at the floor, through
-    a blend with a continuous slope (``GAP_FLOOR_BLEND``; twin: ``flow_factors.floored_gap``)."""
+def floored_gap(h, h_floor):
+    """The gap the flow factors see, h_c ≥ h_floor, and dh_c/dh: h above h_floor (1 + b), the
+    floor below h_floor (1 − b), a quadratic between (b = ``GAP_FLOOR_BLEND``; value and slope
+    continuous). Twin: ``flow_factors.floored_gap``."""
     d = GAP_FLOOR_BLEND * h_floor
     if h >= h_floor + d:
-        hf = h
-        act = 1.0
-    elif h <= h_floor - d:
-        hf = h_floor
-        act = 0.0
-    else:
-        t = h - h_floor + d
-        hf = h_floor + t * t / (4.0 * d)
-        act = t / (2.0 * d)
+        return h, 1.0
+    if h <= h_floor - d:
+        return h_floor, 0.0
+    t = h - h_floor + d
+    return h_floor + t * t / (4.0 * d), t / (2.0 * d)
+
+
+@njit(cache=True)
+def floor_upwind_share(h, h_floor):
+    """1 − dh_c/dh of :func:`floored_gap` and its h-derivative: 1 where the gap is held at the
+    floor, 0 above the blend (twin: ``flow_factors.floor_share``)."""
+    d = GAP_FLOOR_BLEND * h_floor
+    if h >= h_floor + d:
+        return 0.0, 0.0
+    if h <= h_floor - d:
+        return 1.0, 0.0
+    return 1.0 - (h - h_floor + d) / (2.0 * d), -1.0 / (2.0 * d)
+
+
+@njit(cache=True)
+def face_conductance(h, h_floor, sigma, inv12eta, rough):
+    """g = φ_p(H) h³/(12 η) and dg/dh at a face; h below ``h_floor`` is held at the floor, through
+    a blend with a continuous slope (:func:`floored_gap`; twin: ``flow_factors.poiseuille_content``)."""
+    hf, act = floored_gap(h, h_floor)
     if rough:
         e = math.exp(-0.56 * hf / sigma)
         phi = 1.0 - 0.9 * e
@@ -136,20 +152,19 @@ def node_content(h, h_floor, sigma, rough):
     combined shear factor is φ_s = V_r1 Φ_s(H) − V_r2 Φ_s(H) = −Φ_s(H) (surface 1 = journal,
     moving, smooth; surface 2 = bush, rough): the valleys of the stationary surface hold fluid
     back, so the shear flow reduces the Couette transport, c = h̄_T − σ Φ_s(H).
-    Φ_s is held at its value at the gap floor below it (validity range of the fit).
+    Φ_s is held at its value at the gap floor below it (validity range of the fit), through the
+    same blend as the conductance (:func:`floored_gap`): with a corner there dc/dh jumped from
+    φ_c − dΦ_s/dH ≈ 0.02 to φ_c ≈ 0.69 (H = 0.5), and the film's Newton iteration stalled on a
+    node crossing it.
     """
     if not rough:
         return h, 1.0, 1.0, 0.0
     H = h / sigma
     phic, dphic = contact_factor(H)
     T = mean_gap(H)
-    Hf = h_floor / sigma
-    if Hf < H:
-        ps, dps = shear_factor(H)
-    else:
-        ps, _ = shear_factor(Hf)
-        dps = 0.0
-    return sigma * (T - ps), phic - dps, phic, dphic / sigma
+    hs, act = floored_gap(h, h_floor)
+    ps, dps = shear_factor(hs / sigma)
+    return sigma * (T - ps), phic - act * dps, phic, dphic / sigma
 
 
 @njit(cache=True)
@@ -228,6 +243,20 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
             gt[i, j], gt_l[i, j], gt_r[i, j], cf[i, j], cf_l[i, j], cf_r[i, j] = series_face(
                 gn[i, j], gn[ie, j], dgn[i, j], dgn[ie, j], c[i, j], c[ie, j], dc[i, j], dc[ie, j],
                 aw[i])
+            # Both gaps at the floor: the face carries Couette transport alone, and the central
+            # content leaves odd and even nodes decoupled; there it is the upwind node's.
+            bl, dbl = floor_upwind_share(h[i, j], h_floor)
+            br, dbr = floor_upwind_share(h[ie, j], h_floor)
+            beta = bl * br
+            if beta > 0.0:
+                if u_half >= 0.0:
+                    cup, dup_l, dup_r = c[i, j], dc[i, j], 0.0
+                else:
+                    cup, dup_l, dup_r = c[ie, j], 0.0, dc[ie, j]
+                diff = cup - cf[i, j]
+                cf_l[i, j] = (1.0 - beta) * cf_l[i, j] + beta * dup_l + dbl * br * diff
+                cf_r[i, j] = (1.0 - beta) * cf_r[i, j] + beta * dup_r + bl * dbr * diff
+                cf[i, j] += beta * diff
     gy = np.empty((nt, rows - 1))  # axial faces (j, j+1): gap averaged (smooth along y)
     dgy = np.empty((nt, rows - 1))
     for i in range(nt):

@@ -35,11 +35,10 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
         H = h / sigma
         phic, dphic = ff.contact_factor(H)
         dphic = dphic / sigma
-        Hf = hf / sigma
-        ps, dps = ff.shear_factor(np.maximum(H, Hf))
-        dps = np.where(Hf < H, dps, 0.0)
+        hs, act = ff.floored_gap(h, hf)
+        ps, dps = ff.shear_factor(hs / sigma)
         c = sigma * (ff.mean_gap(H) - ps)
-        dc = phic - dps
+        dc = phic - act * dps
     else:
         c, dc, phic, dphic = h, np.ones_like(h), np.ones_like(h), np.zeros_like(h)
     E = lambda a: np.roll(a, -1, axis=0)  # noqa: E731  east neighbour (i+1)
@@ -55,6 +54,18 @@ def assemble_numpy(problem: FilmProblem, p: np.ndarray, h: np.ndarray, dhdp: np.
     cf = (a * gE * c + b * gn * cE) / D
     cf_l = a * gE / D * dc + a * b * gE * (cE - c) / D**2 * dgn
     cf_r = b * gn / D * dcE + a * b * gn * (c - cE) / D**2 * dgE
+    # both gaps at the floor: the upwind node's content (the kernel's comment says why)
+    bl, dbl = ff.floor_share(h, hf)
+    br, dbr = E(bl), E(dbl)
+    beta = bl * br
+    if speed >= 0.0:
+        cup, dup_l, dup_r = c, dc, np.zeros_like(c)
+    else:
+        cup, dup_l, dup_r = cE, np.zeros_like(c), dcE
+    diff = cup - cf
+    cf_l = (1 - beta) * cf_l + beta * dup_l + dbl * br * diff
+    cf_r = (1 - beta) * cf_r + beta * dup_r + bl * dbr * diff
+    cf = cf + beta * diff
     gy, dgy = cond(0.5 * (h[:, :-1] + h[:, 1:]))
     ax, ay = 1 / g.dx**2, 1 / g.dy**2
     cu = 0.5 * speed * problem.bearing.geometry.radius / g.dx

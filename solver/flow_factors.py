@@ -19,8 +19,8 @@ import numpy as np
 
 from .constants import GAP_FLOOR_BLEND
 
-__all__ = ["contact_factor", "floored_gap", "mean_gap", "poiseuille_content", "pressure_factor",
-           "shear_factor"]
+__all__ = ["contact_factor", "floor_share", "floored_gap", "mean_gap", "poiseuille_content",
+           "pressure_factor", "shear_factor"]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
 
@@ -33,7 +33,7 @@ def pressure_factor(H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def floored_gap(h: np.ndarray, h_floor: float) -> tuple[np.ndarray, np.ndarray]:
-    """The gap the conductance sees, h_c(h) ≥ h_floor, and dh_c/dh [m, -].
+    """The gap the flow factors see (conductance and shear factor), h_c(h) ≥ h_floor, and dh_c/dh [m, -].
 
     h_c = h above h_f (1 + b), h_f below h_f (1 − b), and h_f + (h − h_f + b h_f)² / (4 b h_f)
     between, b = ``GAP_FLOOR_BLEND``: value and slope continuous (docs/model.md §4).
@@ -45,6 +45,17 @@ def floored_gap(h: np.ndarray, h_floor: float) -> tuple[np.ndarray, np.ndarray]:
     hc = np.where(blend, h_floor + t * t / (4.0 * d), np.maximum(h, h_floor))
     dhc = np.where(blend, t / (2.0 * d), np.where(h > h_floor, 1.0, 0.0))
     return hc, dhc
+
+
+def floor_share(h: np.ndarray, h_floor: float) -> tuple[np.ndarray, np.ndarray]:
+    """1 − dh_c/dh of :func:`floored_gap` and its h-derivative [-, 1/m]: 1 where the gap is held
+    at the floor, 0 above the blend. A circumferential face whose two gaps are both held there
+    takes the upwind node's Couette content (docs/model.md §4)."""
+    h = np.asarray(h, dtype=float)
+    d = GAP_FLOOR_BLEND * h_floor
+    blend = np.abs(h - h_floor) < d
+    share = np.where(blend, 1.0 - (h - h_floor + d) / (2.0 * d), np.where(h > h_floor, 0.0, 1.0))
+    return share, np.where(blend, -1.0 / (2.0 * d), 0.0)
 
 
 def poiseuille_content(h: np.ndarray, h_floor: float, sigma: float,

@@ -82,9 +82,9 @@ def test_point_result_fields(default_problem):
 
 @pytest.mark.parametrize(("overrides", "load", "rpm"), [
     # a coarse grid, the local bush (found by a scan of that bush's heavy points, 5–8 kN ×
-    # 10–2000 r/min: since the gap floor's blend it is the only one of 144 whose direct attempt
-    # fails; it was 7.5 kN, 632 r/min before)
-    ({"grid": Grid(64, 15), "bush": Bush(deformation="winkler")}, 8000.0, 398.76),
+    # 10–2000 r/min: since the upwind content of floored faces it is the first of two, with
+    # 8 kN at the same speed, whose direct attempt fails; 8 kN, 398.76 r/min before)
+    ({"grid": Grid(64, 15), "bush": Bush(deformation="winkler")}, 7500.0, 632.13),
 ])
 def test_failed_cold_start_is_rescued_by_load_continuation(overrides, load, rpm):
     """Heavy mixed points where the Newton path from the cold start meets a film solve that does
@@ -164,3 +164,38 @@ def test_dry_contact_start_carries_the_load():
     slack = st.contact_stiffness() * DRY_XTOL * bearing.geometry.clearance
     assert abs(-st.contact_force[0] - load) <= slack
     assert x[0] > bearing.geometry.clearance  # the rubber bush deforms far beyond C
+
+
+class _StallingFilm:
+    """A film problem whose solve converges only up to ``limit`` rad/s (a stand-in for the
+    rig's film, which a speed continuation could carry only to ~0.4 rad/s of 11.5)."""
+
+    def __init__(self, limit: float) -> None:
+        self.limit = limit
+        self.speeds: list[float] = []
+
+    def solve(self, x, speed, p0=None, s0=None, max_iterations=None):
+        from types import SimpleNamespace
+
+        self.speeds.append(speed)
+        return SimpleNamespace(success=speed <= self.limit, speed=speed, iterations=1, p=None,
+                               shift=None)
+
+
+@pytest.mark.parametrize("limit", [0.0, 0.4, 11.5, 12.0])
+def test_speed_continuation_never_passes_a_slower_film_as_converged(limit):
+    """The continuation returns a converged film only at the speed it was asked for: a stage
+    that cannot go on returns unconverged (before this, the last converged stage came back with
+    success True at 0.38 rad/s for 11.52 rad/s, and the rig's 110 r/min point was solved as 3.6)."""
+    from solver.equilibrium import _film_with_speed_continuation
+
+    target = 11.5
+    pr = _StallingFilm(limit)
+    st, its = _film_with_speed_continuation(pr, np.zeros(2), target, None)
+    assert its == len(pr.speeds)
+    assert max(pr.speeds) <= target
+    if limit >= target:
+        assert st.success
+        assert st.speed == target
+    else:
+        assert not st.success

@@ -145,6 +145,54 @@ def test_assembly_smooth_rigid():
     _compare_assembly(short_bearing(n_theta=48, n_axial=13), 400.0, load=100.0)
 
 
+# Directional derivative of R in h against a central difference of step 1e-3 σ: the gap floor's
+# blend (±0.05 σ) has a jump in its second derivative, so a node within a step of a blend end
+# carries an O(step/blend) error on its own term; measured 1e-3 of the largest entry.
+FLOOR_SLOPE_RTOL = 1e-2
+
+
+@pytest.mark.parametrize("rpm", [110.0, -110.0], ids=["forward", "reverse"])
+def test_assembly_with_faces_at_the_gap_floor(rpm):
+    """The rig at 0.2 MPa, where the soft bush's contact holds most of the land below the gap
+    floor. Kernel against its twin (the upwind content of faces whose two gaps are floored, in
+    both senses of rotation), at the solution and with the contact land's gaps spread across the
+    floor's blend; and ∂R/∂h (Jh) against central differences of R in h there."""
+    from wlbfmu.config import load_config
+
+    bearing = load_config(preset="rig", overrides={"grid.n_theta": 80, "grid.n_axial": 21})
+    pr = FilmProblem(bearing)
+    load = 0.2e6 * 2.0 * bearing.geometry.radius * bearing.geometry.length
+    _, st = solve_equilibrium(bearing, OperatingPoint.from_rpm(load, rpm), problem=pr)
+    share = ff.floor_share(st.h, pr.h_floor)[0]
+    assert np.count_nonzero(share * np.roll(share, -1, axis=0) == 1.0) > 50  # the branch is taken
+    _compare_assembly(bearing, rpm, load=load)
+    g = pr.grid
+    rng = np.random.default_rng(SEED)
+    land = st.h < 2.0 * pr.h_floor
+    h = np.where(land, pr.h_floor * rng.uniform(0.8, 1.2, st.h.shape), st.h)
+    share = ff.floor_share(h, pr.h_floor)[0]
+    assert np.count_nonzero((share > 0.0) & (share < 1.0)) > 50  # inside the blend too
+    dhdp = np.full_like(h, pr.alpha)
+    zero = np.zeros_like(h)
+    u_half = 0.5 * omega(rpm) * bearing.geometry.radius
+
+    def residual(hh):
+        return fj.assemble(st.p, hh, dhdp, zero, zero, g.cos, g.sin, 0.0, 0.0, g.dx, g.dy, u_half,
+                           1.0 / (12.0 * bearing.lubricant.viscosity), pr.sigma, pr.h_floor,
+                           pr.rough, g.mirror, g.face_weight, g.cell_width)
+
+    jit = residual(h)
+    ref = assemble_numpy(pr, st.p, h, dhdp, zero, zero, omega(rpm))
+    for name, a, b in zip(("R", "diag", "J", "Ge", "Gv", "src", "Jh"), jit, ref, strict=True):
+        np.testing.assert_allclose(a, b, rtol=0, atol=TWIN_RTOL * 10 * np.abs(b).max(), err_msg=name)
+    # ∂R/∂h along a random direction v at fixed p
+    v = rng.standard_normal(h.shape)
+    step = 1e-3 * pr.sigma
+    fd = (residual(h + step * v)[0] - residual(h - step * v)[0]) / (2 * step)
+    lin = _stencil_apply(pr, jit[6], v)
+    np.testing.assert_allclose(lin, fd, rtol=0, atol=FLOOR_SLOPE_RTOL * np.abs(fd).max())
+
+
 def test_assembly_rough_rigid_without_grooves():
     from solver import Bush, Grooves
 
