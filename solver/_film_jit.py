@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .constants import GAP_FLOOR_BLEND
+from .constants import GAP_FLOOR_BLEND, UPWIND_BLEND
 
 # Gauss–Legendre nodes on [0, 1] for the mean-gap integral of the contact factor (φ_c is the
 # exponential of a cubic: 12 points integrate it to ~1e-15).
@@ -91,14 +91,16 @@ def floored_gap(h, h_floor):
 
 @njit(cache=True)
 def floor_upwind_share(h, h_floor):
-    """1 − dh_c/dh of :func:`floored_gap` and its h-derivative: 1 where the gap is held at the
-    floor, 0 above the blend (twin: ``flow_factors.floor_share``)."""
-    d = GAP_FLOOR_BLEND * h_floor
+    """Share of the upwind Couette content at a node and its h-derivative [-, 1/m]: 1 below
+    h_floor (1 − b), 0 above h_floor (1 + b), a smoothstep between (b = ``UPWIND_BLEND``; value
+    and slope continuous). Twin: ``flow_factors.floor_share``."""
+    d = UPWIND_BLEND * h_floor
     if h >= h_floor + d:
         return 0.0, 0.0
     if h <= h_floor - d:
         return 1.0, 0.0
-    return 1.0 - (h - h_floor + d) / (2.0 * d), -1.0 / (2.0 * d)
+    t = (h - h_floor + d) / (2.0 * d)
+    return 1.0 - t * t * (3.0 - 2.0 * t), -6.0 * t * (1.0 - t) / (2.0 * d)
 
 
 @njit(cache=True)

@@ -13,8 +13,7 @@ import math
 
 __all__ = [
     "DEFAULT_LOAD_N", "DEFAULT_SPEED_RPM", "FRICTION_RANGE", "GAP_FLOOR_BLEND", "LOAD_RANGE_N",
-    "RAD_S_PER_RPM",
-    "SPEED_CHECK_RPM", "SPEED_RANGE_RAD_S", "SPEED_RANGE_RPM",
+    "RAD_S_PER_RPM", "SPEED_CHECK_RPM", "SPEED_RANGE_RAD_S", "SPEED_RANGE_RPM", "UPWIND_BLEND",
 ]
 
 #: Angular speed per shaft speed [rad/s per r/min]: ω [rad/s] = n [r/min] · 2π/60.
@@ -49,3 +48,8 @@ DEFAULT_SPEED_RPM = 400.0
 #: kink at h_f the film Newton swung one node across the floor at every step and stalled (the
 #: rig, 0.2 MPa, 110 r/min, with the bonded layer's loads over their cells' widths).
 GAP_FLOOR_BLEND = 0.1
+
+#: Half-width of the band over which a node's circumferential faces go from the series (central)
+#: Couette content to the upwind one, as a fraction of the floor h_f [-]: upwind below
+#: h_f (1 − b), central above h_f (1 + b), a smoothstep between (docs/model.md §4).
+UPWIND_BLEND = 0.25

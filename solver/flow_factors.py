@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .constants import GAP_FLOOR_BLEND
+from .constants import GAP_FLOOR_BLEND, UPWIND_BLEND
 
 __all__ = ["contact_factor", "floor_share", "floored_gap", "mean_gap", "poiseuille_content",
            "pressure_factor", "shear_factor"]
@@ -48,14 +48,13 @@ def floored_gap(h: np.ndarray, h_floor: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def floor_share(h: np.ndarray, h_floor: float) -> tuple[np.ndarray, np.ndarray]:
-    """1 − dh_c/dh of :func:`floored_gap` and its h-derivative [-, 1/m]: 1 where the gap is held
-    at the floor, 0 above the blend. A circumferential face whose two gaps are both held there
-    takes the upwind node's Couette content (docs/model.md §4)."""
+    """Share of the upwind Couette content at a node and its h-derivative [-, 1/m]: 1 below
+    h_f (1 − b), 0 above h_f (1 + b), a smoothstep between (b = ``UPWIND_BLEND``). A
+    circumferential face takes the product of its two nodes' shares (docs/model.md §4)."""
     h = np.asarray(h, dtype=float)
-    d = GAP_FLOOR_BLEND * h_floor
-    blend = np.abs(h - h_floor) < d
-    share = np.where(blend, 1.0 - (h - h_floor + d) / (2.0 * d), np.where(h > h_floor, 0.0, 1.0))
-    return share, np.where(blend, -1.0 / (2.0 * d), 0.0)
+    d = UPWIND_BLEND * h_floor
+    t = np.clip((h - h_floor + d) / (2.0 * d), 0.0, 1.0)
+    return 1.0 - t * t * (3.0 - 2.0 * t), -6.0 * t * (1.0 - t) / (2.0 * d)
 
 
 def poiseuille_content(h: np.ndarray, h_floor: float, sigma: float,

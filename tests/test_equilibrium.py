@@ -82,9 +82,9 @@ def test_point_result_fields(default_problem):
 
 @pytest.mark.parametrize(("overrides", "load", "rpm"), [
     # a coarse grid, the local bush (found by a scan of that bush's heavy points, 5–8 kN ×
-    # 10–2000 r/min: since the upwind content of floored faces it is the first of two, with
-    # 8 kN at the same speed, whose direct attempt fails; 8 kN, 398.76 r/min before)
-    ({"grid": Grid(64, 15), "bush": Bush(deformation="winkler")}, 7500.0, 632.13),
+    # 10–2000 r/min: since the upwind content of floored faces it is the first whose direct
+    # attempt fails; 8 kN at 398.76 r/min before it, and 7.5 kN at 632 r/min before that)
+    ({"grid": Grid(64, 15), "bush": Bush(deformation="winkler")}, 8000.0, 632.13),
 ])
 def test_failed_cold_start_is_rescued_by_load_continuation(overrides, load, rpm):
     """Heavy mixed points where the Newton path from the cold start meets a film solve that does
