@@ -175,9 +175,10 @@ def test_hydrodynamic_lambda_nearly_independent_of_speed():
 
 @pytest.mark.xfail(strict=True, reason=(
     "measured on the rig preset (bonded-layer bush, passive bush row; 64 × 15 grid) at 10, 63, "
-    "400 r/min: λ_max = +0.07, +0.43, +3.5 1/s at 5.12 kN (μ_c = 0.298) and +0.02, +0.25, +2.11 "
-    "at 7.68 kN (μ_c = 0.271): weakly unstable at every speed and rising with speed, no critical "
-    "speed (Winkler bush: +0.008 … +1.4). With Eq. 31's row the rig diverged at +7900 1/s "
+    "400 r/min: λ_max = +0.026, +0.032, +0.034 1/s at 5.12 kN (μ_c = 0.298) and +0.019, +0.030, "
+    "+0.035 at 7.68 kN (μ_c = 0.271): weakly unstable at every speed and rising with speed, no "
+    "critical speed (Winkler bush: +0.007 … +0.014; both re-measured since the film at its floor "
+    "takes the upwind Couette content). With Eq. 31's row the rig diverged at +7900 1/s "
     "(k_c ≫ k_s = 2.2e7 N/m). The rig's masses, hardness and asperity data are [A] guesses "
     "(docs/model.md §10)."))
 def test_rig_noise_stops_above_a_critical_speed_rising_with_pressure():
