@@ -63,6 +63,12 @@ TRIAL_ITERATIONS = 20
 LOAD_FIRST_STAGE = 0.5
 LOAD_MIN_STEP = 1.0 / 64.0
 LOAD_MAX_STAGES = 16
+# Continuation in speed of the balance (_speed_continuation), the last resort of a cold start:
+# from a quarter of the speed, by factors of 2, refined where a stage fails; at most this many
+# stages after the first.
+BALANCE_SPEED_RATIO = 2.0
+BALANCE_SPEED_STAGES = 2
+BALANCE_SPEED_MAX_STAGES = 12
 
 
 def ocvirk_guess(bearing: Bearing, op: OperatingPoint) -> np.ndarray:
@@ -252,13 +258,58 @@ def solve_equilibrium(bearing: Bearing, op: OperatingPoint, guess: Equilibrium |
         return _solve_from(bearing, op, guess, pr)
     except EquilibriumConvergenceError:
         if guess is None and op.load > 0.0:
-            logger.info("equilibrium at W=%g N, speed=%g rad/s: no convergence from the cold start, "
-                        "continuation in load", op.load, op.speed)
             try:
-                return _load_continuation(bearing, op, pr)
+                return _cold_fallbacks(bearing, op, pr)
             except EquilibriumConvergenceError:
                 pass
         raise
+
+
+def _cold_fallbacks(bearing: Bearing, op: OperatingPoint,
+                    pr: FilmProblem) -> tuple[Equilibrium, FilmState]:
+    """A failed cold start retried by continuation in load, then in speed (raises the last error)."""
+    logger.info("equilibrium at W=%g N, speed=%g rad/s: no convergence from the cold start, "
+                "continuation in load", op.load, op.speed)
+    try:
+        return _load_continuation(bearing, op, pr)
+    except EquilibriumConvergenceError:
+        if op.speed == 0.0:
+            raise
+    logger.info("equilibrium at W=%g N, speed=%g rad/s: continuation in speed", op.load, op.speed)
+    return _speed_continuation(bearing, op, pr)
+
+
+def _speed_continuation(bearing: Bearing, op: OperatingPoint,
+                        pr: FilmProblem) -> tuple[Equilibrium, FilmState]:
+    """The balance at n reached from one at a lower speed, in steps up, each warm from the last.
+
+    The first stage, at n / BALANCE_SPEED_RATIO**BALANCE_SPEED_STAGES, is solved cold (with its
+    continuation in load); a failed stage is retried at the geometric mean of its speed and the
+    last balanced one, down to a ratio of SPEED_RATIO_MIN. On the rig at 0.15 MPa the bonded
+    layer's balance fails from the cold start above 110 r/min and not below.
+    """
+    ratio = BALANCE_SPEED_RATIO
+    done = op.speed / ratio**BALANCE_SPEED_STAGES
+    stage = OperatingPoint(op.load, done)
+    try:
+        last = _solve_from(bearing, stage, None, pr)[0]
+    except EquilibriumConvergenceError:
+        last = _load_continuation(bearing, stage, pr)[0]
+    for _ in range(BALANCE_SPEED_MAX_STAGES):
+        w = op.speed if abs(done * ratio) >= abs(op.speed) else done * ratio
+        try:
+            result = _solve_from(bearing, OperatingPoint(op.load, w), last, pr)
+        except EquilibriumConvergenceError:
+            ratio = math.sqrt(ratio)
+            if ratio < SPEED_RATIO_MIN:
+                raise
+            continue
+        if w == op.speed:
+            return result
+        last, done = result[0], w
+    raise EquilibriumConvergenceError(
+        f"equilibrium at W={op.load:g} N, speed={op.speed:g} rad/s: continuation in speed stopped "
+        f"at {done:g} rad/s", BALANCE_SPEED_MAX_STAGES, math.nan)
 
 
 def _load_continuation(bearing: Bearing, op: OperatingPoint,

@@ -68,26 +68,9 @@ def _check_point(bearing, problem, load: float, rpm: float) -> None:
     assert np.all(np.isfinite(r.coefficients.b)), where
 
 
-# Rows with points that do not converge, measured (benchmarks/bench_convergence.py; docs/
-# validation.md §14). Since the speed continuation stopped returning a film at a lower speed as
-# converged, these fail honestly (before, they and others "converged" at the wrong speed).
-RIG_ROW_REASONS = {
-    (0.15, "ifm"): "0.15 MPa, 140-250 r/min: the dry start's speed continuation stalls at 3e-4-5e-5 "
-                   "within its stages, and the continuation in load fails too",
-    (0.10, "winkler"): "0.1 MPa, 250 r/min: from the load continuation's guess the balance search "
-                       "stalls at 2 % of W, then its film trial fails",
-}
-
-
-def _rig_rows() -> list:
-    return [pytest.param(p, m, id=f"{p}-{m}",
-                         marks=[pytest.mark.xfail(strict=True, reason=RIG_ROW_REASONS[p, m])]
-                         if (p, m) in RIG_ROW_REASONS else [])
-            for p in RIG_PRESSURES_MPA for m in MODELS]
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize(("p_mpa", "model"), _rig_rows())
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("p_mpa", RIG_PRESSURES_MPA)
 def test_rig_row_converges_point_by_point(problems, model, p_mpa):
     bearing, problem = problems("rig", model)
     load = p_mpa * 1e6 * 2.0 * bearing.geometry.radius * bearing.geometry.length
