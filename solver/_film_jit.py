@@ -228,10 +228,13 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
     dphic = np.empty((nt, rows))
     gn = np.empty((nt, rows))  # nodal conductance
     dgn = np.empty((nt, rows))
+    up = np.empty((nt, rows))  # nodal share of the upwind Couette content
+    dup = np.empty((nt, rows))
     for i in range(nt):
         for j in range(rows):
             c[i, j], dc[i, j], phic[i, j], dphic[i, j] = node_content(h[i, j], h_floor, sigma, rough)
             gn[i, j], dgn[i, j] = face_conductance(h[i, j], h_floor, sigma, inv12eta, rough)
+            up[i, j], dup[i, j] = floor_upwind_share(h[i, j], h_floor)
     # circumferential faces (i, i+1): series half-cells
     gt = np.empty((nt, rows))
     gt_l = np.empty((nt, rows))
@@ -247,8 +250,7 @@ def assemble(p, h, dhdp, dhdex, dhdek, cosv, sinv, vx, vk, dx, dy, u_half, inv12
                 aw[i])
             # Both gaps at the floor: the face carries Couette transport alone, and the central
             # content leaves odd and even nodes decoupled; there it is the upwind node's.
-            bl, dbl = floor_upwind_share(h[i, j], h_floor)
-            br, dbr = floor_upwind_share(h[ie, j], h_floor)
+            bl, dbl, br, dbr = up[i, j], dup[i, j], up[ie, j], dup[ie, j]
             beta = bl * br
             if beta > 0.0:
                 if u_half >= 0.0:

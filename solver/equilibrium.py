@@ -355,7 +355,9 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
     else:
         x = ocvirk_guess(bearing, op)
     soft = guess is not None and float(np.hypot(*guess.position)) > (1.0 + MAX_STEP) * C
-    near = x.copy(), p0, (guess.film.shift if p0 is not None else None)  # the guess's own start
+    # The guess's own start, kept for when the dry start below fails.
+    guess_x, guess_p = x.copy(), p0
+    guess_s = guess.film.shift if p0 is not None else None
     if pr.table.active and (guess is None or soft):
         # A soft bush: where the dry contact alone needs the journal well beyond the clearance,
         # the film carries a small share and the dry position is the nearer start. Nearer also
@@ -380,15 +382,15 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
                      "continuation in speed", W, op.speed)
         st, its = _film_with_speed_continuation(pr, x, op.speed, s0)
         total_film_its += its
-    if not st.success and dry and near[1] is not None:
+    if not st.success and dry and guess_p is not None:
         # The dry start failed (direct and by continuation in speed): the neighbour's own film,
         # where there is one (the stages of the continuation in load). On the rig at 0.1 MPa the
         # dry start fails at every speed, and each load stage starting from the last one's
         # balance does not.
         logger.debug("equilibrium at W=%g N, speed=%g rad/s: dry start failed, starting from "
                      "the guess", W, op.speed)
-        x = near[0]
-        st = pr.solve(x, op.speed, p0=near[1], s0=near[2], max_iterations=direct_its)
+        x = guess_x
+        st = pr.solve(x, op.speed, p0=guess_p, s0=guess_s, max_iterations=direct_its)
         total_film_its += st.iterations
     if not st.success and p0 is not None:
         logger.debug("equilibrium at W=%g N, speed=%g rad/s: warm-started film solve failed, "
