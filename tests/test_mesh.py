@@ -64,7 +64,8 @@ IFM_HEAVY_K_REASON = (
     "8000 N, 100 r/min, bonded-layer bush: k_xx +4.8 % against 320 x 81 (7.60 / 7.24 e8 N/m; "
     "F -0.5 %; 7.26 and 7.26e8 on 640 and 800 x 81), circumferential (before the gap floor's blend: "
     "160 x 81 7.82e8, 320 x 41 7.31e8); before the bush's loads took their cells' widths the default "
-    "grid read 7.41e8, inside a scatter of 7.14-7.55e8 over 320-960 x 81: docs/validation.md §3"
+    "grid read 7.41e8, inside a scatter of 7.14-7.55e8 over 320-960 x 81. As an edge shift the "
+    "+4.8 % is 0.062 deg (k_xx -78 %/deg of groove offset there; the test below): docs/validation.md §3"
 )
 
 
@@ -240,3 +241,41 @@ def test_contact_near_liftoff_converges_along_the_axis():
     frac = [_point(grid, 4050.0, 1000.0).equilibrium.contact_fraction
             for grid in (COARSE, Grid(160, 81))]
     assert frac[0] == pytest.approx(frac[1], rel=LIFTOFF_CONTACT_RTOL)
+
+
+# At the heavy point the film minimum sits next to a groove edge (12–13.5° against the edge at
+# 17.25°), and k_ξξ follows the edge's angle steeply: −77 %/° with the bonded layer, −51 %/° with
+# Winkler (320 × 81 and 640 × 81, offset ±0.05–0.1°). A mesh error there is best read as the edge
+# shift that would cause it. Bound: a twentieth of a 2.25° cell (0.11°, 88 µm of arc on
+# R_B = 45 mm, about ISO 2768-m's ±0.1 mm for a groove of this size). Snapped edges could be off
+# by half a cell (1.1°), ten times that.
+EDGE_SHIFT_BOUND_CELLS = 0.05
+OFFSET_STEP_DEG = 0.1  # central difference of k_ξξ in the groove offset on the reference grid
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("bush", [BUSH, IFM_BUSH], ids=["winkler", "ifm"])
+def test_heavy_point_mesh_error_is_a_fraction_of_a_cell_of_edge_shift(bush):
+    """8000 N, 100 r/min: the default grid's k_ξξ error against 320 × 81, divided by k_ξξ's
+    slope in the groove offset on 320 × 81, is an edge shift below a twentieth of a cell
+    (measured 0.063° = 0.028 cells with the bonded layer, where the 1 % criterion above is a
+    strict xfail at +4.8 %, and 0.027° with Winkler).
+
+    Reference: the 320 × 81 grid for both the value and the slope (an independent finer
+    discretisation); the slope by central differences over ±0.1° of the groove offset."""
+    import math
+
+    load, rpm = POINTS[3]
+    centre = math.pi / Grooves().count  # the default offset: a land centred on the load line
+
+    def k_xx(grid: Grid, shift_deg: float) -> float:
+        b = Bearing(grid=grid, bush=bush, grooves=Grooves(offset=centre + math.radians(shift_deg)))
+        return solve_point(b, OperatingPoint.from_rpm(load, rpm)).coefficients.k[0, 0]
+
+    fine = _point(FINE, load, rpm, bush).coefficients.k[0, 0]
+    coarse = _point(COARSE, load, rpm, bush).coefficients.k[0, 0]
+    slope = (k_xx(FINE, OFFSET_STEP_DEG) - k_xx(FINE, -OFFSET_STEP_DEG)) / (2 * OFFSET_STEP_DEG)
+    assert slope < 0.0  # measured: k_ξξ falls as the grooves turn with the rotation
+    shift_deg = abs(coarse - fine) / abs(slope)
+    cell_deg = 360.0 / COARSE.n_theta
+    assert shift_deg < EDGE_SHIFT_BOUND_CELLS * cell_deg, (shift_deg, coarse, fine, slope)
