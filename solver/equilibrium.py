@@ -298,7 +298,7 @@ def _speed_continuation(bearing: Bearing, op: OperatingPoint,
     for _ in range(BALANCE_SPEED_MAX_STAGES):
         w = op.speed if abs(done * ratio) >= abs(op.speed) else done * ratio
         try:
-            result = _solve_from(bearing, OperatingPoint(op.load, w), last, pr)
+            result = _solve_from(bearing, OperatingPoint(op.load, w), last, pr, stage=True)
         except EquilibriumConvergenceError:
             ratio = math.sqrt(ratio)
             if ratio < SPEED_RATIO_MIN:
@@ -324,7 +324,8 @@ def _load_continuation(bearing: Bearing, op: OperatingPoint,
     for _ in range(LOAD_MAX_STAGES):
         fn = min(1.0, f + step)
         try:
-            result = _solve_from(bearing, OperatingPoint(fn * op.load, op.speed), last, pr)
+            result = _solve_from(bearing, OperatingPoint(fn * op.load, op.speed), last, pr,
+                                  stage=last is not None)
         except EquilibriumConvergenceError:
             step *= 0.5
             if step < LOAD_MIN_STEP:
@@ -340,8 +341,12 @@ def _load_continuation(bearing: Bearing, op: OperatingPoint,
 
 
 def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
-                pr: FilmProblem) -> tuple[Equilibrium, FilmState]:
-    """One attempt of :func:`solve_equilibrium` from ``guess`` (or the cold start)."""
+                pr: FilmProblem, stage: bool = False) -> tuple[Equilibrium, FilmState]:
+    """One attempt of :func:`solve_equilibrium` from ``guess`` (or the cold start).
+
+    ``stage``: the guess is the last stage of this solve's own continuation (in load or speed),
+    not a neighbour of a map, and on a soft bush its film is tried before the dry start.
+    """
     C = bearing.geometry.clearance
     W = op.load
     tol = bearing.tolerances.force
@@ -358,7 +363,13 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
     # The guess's own start, kept for when the dry start below fails.
     guess_x, guess_p = x.copy(), p0
     guess_s = guess.film.shift if p0 is not None else None
-    if pr.table.active and (guess is None or soft):
+    # A continuation's stage is a step away from its guess: on the rig the guess's own film
+    # converges where the dry start fails at 0.1-0.15 MPa, and trying the dry start first cost
+    # ~1 s per stage there. A map's neighbour keeps the dry start first (comment below).
+    guess_first = stage and soft and p0 is not None
+    if guess_first:
+        s0 = guess_s
+    elif pr.table.active and (guess is None or soft):
         # A soft bush: where the dry contact alone needs the journal well beyond the clearance,
         # the film carries a small share and the dry position is the nearer start. Nearer also
         # than a neighbour's solution out there (on the rig, warm starts from the next load down
@@ -375,14 +386,22 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
     # From the dry start a direct solve either converges quickly or not at all (the speed
     # continuation below then takes over): do not spend the full iteration budget on it.
     st = pr.solve(x, op.speed, p0=p0, s0=s0,
-                  max_iterations=direct_its if s0 is not None or dry else None)
+                  max_iterations=direct_its if s0 is not None or dry or guess_first else None)
     total_film_its += st.iterations
+    if not st.success and guess_first:
+        logger.debug("equilibrium at W=%g N, speed=%g rad/s: the last stage's film failed, "
+                     "trying the dry start", W, op.speed)
+        dry_start = dry_contact_guess(pr, W, beyond=(1.0 + MAX_STEP) * C)
+        if dry_start is not None:
+            x, s0, dry, p0 = dry_start[0], dry_start[1], True, None
+            st = pr.solve(x, op.speed, s0=s0, max_iterations=direct_its)
+            total_film_its += st.iterations
     if not st.success and p0 is None and op.speed != 0.0:
         logger.debug("equilibrium at W=%g N, speed=%g rad/s: first film solve failed, "
                      "continuation in speed", W, op.speed)
         st, its = _film_with_speed_continuation(pr, x, op.speed, s0)
         total_film_its += its
-    if not st.success and dry and guess_p is not None:
+    if not st.success and dry and guess_p is not None and not guess_first:
         # The dry start failed (direct and by continuation in speed): the neighbour's own film,
         # where there is one (the stages of the continuation in load). On the rig at 0.1 MPa the
         # dry start fails at every speed, and each load stage starting from the last one's
@@ -421,9 +440,9 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
             # Warm start: the last solution moved to x + dx along its position sensitivities.
             p0, s0 = st.predicted(dx)
             trial = pr.solve(x + dx, op.speed, p0=p0, s0=s0,
-                             max_iterations=direct_its if dry else trial_its)
+                             max_iterations=direct_its if dry or guess_first else trial_its)
             total_film_its += trial.iterations
-            if not trial.success and dry and op.speed != 0.0:
+            if not trial.success and (dry or guess_first) and op.speed != 0.0:
                 # The soft bush's film may stall from a neighbour's pressure (a few nodes at the
                 # gap floor, where the conductance has a kink): the speed continuation does not.
                 trial, its = _film_with_speed_continuation(pr, x + dx, op.speed, st.shift)
