@@ -35,6 +35,18 @@ __all__ = ["ocvirk_guess", "solve_equilibrium"]
 
 MAX_STEP = 0.25  # largest Newton step, in units of C
 MAX_BACKTRACK = 6
+# A Newton step of the balance whose MAX_BACKTRACK halvings all fail to lower the force residual
+# is taken anyway (it may leave a kink of the force behind), but BALANCE_STALLS of them in a row
+# end the attempt as failed: the cold start's fallbacks take over, or the error is raised. On
+# the rig at 500 N, 1000 r/min (below the preset's range) every step was such a step, the
+# residual stayed at 0.39 and the 60 iterations took over 10 minutes.
+BALANCE_STALLS = 3
+# ... and so does a search whose force residual has fallen by less than BALANCE_MIN_PROGRESS
+# (relative) over the last BALANCE_PROGRESS_WINDOW steps: there the steps did lower the residual,
+# by 0.1-1 % each, the position cycling between e/C 1.028 and 1.032 for 13 steps and 85 s. A
+# search that converges lowers it by far more: the Newton steps are full or capped at 0.25 C.
+BALANCE_PROGRESS_WINDOW = 6
+BALANCE_MIN_PROGRESS = 0.1
 # Dry-contact start (soft bushes): position to DRY_XTOL × C, the influence bush's non-local shift
 # to DRY_TOL × σ (a start only; the film solve converges it), searched up to e/C = 50.
 DRY_XTOL = 1e-3
@@ -420,7 +432,9 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
     res = float(np.linalg.norm(r)) / W
     it = 0
     maxit = bearing.tolerances.max_equilibrium_iterations
-    while st.success and res > tol and it < maxit:
+    stalls = 0
+    history = [res]
+    while st.success and res > tol and it < maxit and not _stalled(stalls, history):
         it += 1
         jac = st.force_jacobian()
         try:
@@ -453,20 +467,36 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
             r_t = _residual(trial, W)
             res_t = float(np.linalg.norm(r_t)) / W
             if trial.success and res_t < res:
+                stalls = 0
                 break
             dx *= 0.5
+        else:
+            stalls += 1
         logger.debug("equilibrium it %d: e/C = (%.4f, %.4f), residual %.3g -> %.3g, film %s (%d its, %.2g)",
-                     it, *((x + dx) / C), res, res_t, trial.success, trial.iterations, trial.residual)
+                     it, *(trial.position / C), res, res_t, trial.success, trial.iterations, trial.residual)
         if not trial.success:
             st = trial
             break
-        x, st, r, res = x + dx, trial, r_t, res_t
+        # The film's own position: after an exhausted line search dx has been halved once more
+        # than the last trial's step.
+        x, st, r, res = np.array(trial.position, dtype=float), trial, r_t, res_t
+        history.append(res)
     eq = _record(bearing, op, st, it, total_film_its, res, bool(st.success and res <= tol))
     if not eq.success:
-        why = "film solve failed" if not st.success else "load balance not reached"
+        why = ("film solve failed" if not st.success else
+               "load balance stalled" if _stalled(stalls, history) else "load balance not reached")
         raise EquilibriumConvergenceError(
             f"equilibrium at W={W:g} N, speed={op.speed:g} rad/s: {why}", it, res, eq)
     return eq, st
+
+
+def _stalled(stalls: int, history: list[float]) -> bool:
+    """Whether the balance search has stalled: BALANCE_STALLS exhausted line searches in a row,
+    or less than BALANCE_MIN_PROGRESS off the residual over the last BALANCE_PROGRESS_WINDOW steps."""
+    if stalls >= BALANCE_STALLS:
+        return True
+    n = BALANCE_PROGRESS_WINDOW
+    return len(history) > n and history[-1] > (1.0 - BALANCE_MIN_PROGRESS) * history[-1 - n]
 
 
 def _record(bearing: Bearing, op: OperatingPoint, st: FilmState, it: int, film_its: int,

@@ -199,3 +199,20 @@ def test_speed_continuation_never_passes_a_slower_film_as_converged(limit):
         assert st.speed == target
     else:
         assert not st.success
+
+
+def test_balance_search_that_cannot_lower_the_residual_stops(monkeypatch):
+    """A Newton step of the balance whose halvings all fail to lower the force residual is a
+    stall; BALANCE_STALLS of them in a row end the attempt as failed, long before the iteration
+    limit (60). Before this rule the rig at 500 N, 1000 r/min took every such step for more than
+    10 minutes. Here the residual is held constant, so every line search is exhausted."""
+    import solver.equilibrium as eqm
+    from solver import FilmProblem
+
+    b = Bearing(grid=Grid(64, 15), bush=Bush(deformation="winkler"))
+    op = OperatingPoint.from_rpm(2500.0, 400.0)
+    monkeypatch.setattr(eqm, "_residual", lambda st, load: np.array([0.5 * load, 0.0]))
+    with pytest.raises(EquilibriumConvergenceError, match="stalled") as info:
+        eqm._solve_from(b, op, None, FilmProblem(b))
+    assert info.value.iterations == eqm.BALANCE_STALLS < b.tolerances.max_equilibrium_iterations
+    assert not info.value.reached.success
