@@ -244,7 +244,7 @@ def test_contact_near_liftoff_converges_along_the_axis():
 
 
 # At the heavy point the film minimum sits next to a groove edge (12–13.5° against the edge at
-# 17.25°), and k_ξξ follows the edge's angle steeply: −77 %/° with the bonded layer, −51 %/° with
+# 17.25°), and k_ξξ follows the edge's angle steeply: −78 %/° with the bonded layer, −51 %/° with
 # Winkler (320 × 81 and 640 × 81, offset ±0.05–0.1°). A mesh error there is best read as the edge
 # shift that would cause it. Bound: a twentieth of a 2.25° cell (0.11°, 88 µm of arc on
 # R_B = 45 mm, about ISO 2768-m's ±0.1 mm for a groove of this size). Snapped edges could be off
@@ -258,7 +258,7 @@ OFFSET_STEP_DEG = 0.1  # central difference of k_ξξ in the groove offset on th
 def test_heavy_point_mesh_error_is_a_fraction_of_a_cell_of_edge_shift(bush):
     """8000 N, 100 r/min: the default grid's k_ξξ error against 320 × 81, divided by k_ξξ's
     slope in the groove offset on 320 × 81, is an edge shift below a twentieth of a cell
-    (measured 0.063° = 0.028 cells with the bonded layer, where the 1 % criterion above is a
+    (measured 0.062° = 0.028 cells with the bonded layer, where the 1 % criterion above is a
     strict xfail at +4.8 %, and 0.027° with Winkler).
 
     Reference: the 320 × 81 grid for both the value and the slope (an independent finer
@@ -275,7 +275,7 @@ def test_heavy_point_mesh_error_is_a_fraction_of_a_cell_of_edge_shift(bush):
     fine = _point(FINE, load, rpm, bush).coefficients.k[0, 0]
     coarse = _point(COARSE, load, rpm, bush).coefficients.k[0, 0]
     slope = (k_xx(FINE, OFFSET_STEP_DEG) - k_xx(FINE, -OFFSET_STEP_DEG)) / (2 * OFFSET_STEP_DEG)
-    assert slope < 0.0  # measured: k_ξξ falls as the grooves turn with the rotation
+    assert slope < 0.0  # measured: k_ξξ falls as the groove offset grows
     shift_deg = abs(coarse - fine) / abs(slope)
     cell_deg = 360.0 / COARSE.n_theta
     assert shift_deg < EDGE_SHIFT_BOUND_CELLS * cell_deg, (shift_deg, coarse, fine, slope)
