@@ -381,13 +381,13 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
     guess_first = stage and soft and p0 is not None
     if guess_first:
         s0 = guess_s
-    elif pr.table.active and (guess is None or soft):
+    elif guess is None or soft:
         # A soft bush: where the dry contact alone needs the journal well beyond the clearance,
         # the film carries a small share and the dry position is the nearer start. Nearer also
         # than a neighbour's solution out there (on the rig, warm starts from the next load down
         # failed 4 times in 6 and took 2 s where this start takes 0.5 s); a neighbour inside
         # 1.25 C (a stiff bush, the warm starts of maps) is kept without the dry search's cost.
-        dry_start = dry_contact_guess(pr, W, beyond=(1.0 + MAX_STEP) * C)
+        dry_start = _soft_dry_start(pr, W)
         if dry_start is not None:
             x, s0, dry, p0 = dry_start[0], dry_start[1], True, None
     total_film_its = 0
@@ -403,7 +403,7 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
     if not st.success and guess_first:
         logger.debug("equilibrium at W=%g N, speed=%g rad/s: the last stage's film failed, "
                      "trying the dry start", W, op.speed)
-        dry_start = dry_contact_guess(pr, W, beyond=(1.0 + MAX_STEP) * C)
+        dry_start = _soft_dry_start(pr, W)
         if dry_start is not None:
             x, s0, dry, p0 = dry_start[0], dry_start[1], True, None
             st = pr.solve(x, op.speed, s0=s0, max_iterations=direct_its)
@@ -432,6 +432,9 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
     res = float(np.linalg.norm(r)) / W
     it = 0
     maxit = bearing.tolerances.max_equilibrium_iterations
+    # A soft bush's trials (from the dry start or a stage's film) get the direct budget and the
+    # speed continuation; the others the trial budget and a cold restart.
+    soft_start = dry or guess_first
     stalls = 0
     history = [res]
     while st.success and res > tol and it < maxit and not _stalled(stalls, history):
@@ -454,9 +457,9 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
             # Warm start: the last solution moved to x + dx along its position sensitivities.
             p0, s0 = st.predicted(dx)
             trial = pr.solve(x + dx, op.speed, p0=p0, s0=s0,
-                             max_iterations=direct_its if dry or guess_first else trial_its)
+                             max_iterations=direct_its if soft_start else trial_its)
             total_film_its += trial.iterations
-            if not trial.success and (dry or guess_first) and op.speed != 0.0:
+            if not trial.success and soft_start and op.speed != 0.0:
                 # The soft bush's film may stall from a neighbour's pressure (a few nodes at the
                 # gap floor, where the conductance has a kink): the speed continuation does not.
                 trial, its = _film_with_speed_continuation(pr, x + dx, op.speed, st.shift)
@@ -488,6 +491,13 @@ def _solve_from(bearing: Bearing, op: OperatingPoint, guess: Equilibrium | None,
         raise EquilibriumConvergenceError(
             f"equilibrium at W={W:g} N, speed={op.speed:g} rad/s: {why}", it, res, eq)
     return eq, st
+
+
+def _soft_dry_start(pr: FilmProblem, load: float) -> tuple[np.ndarray, np.ndarray | None] | None:
+    """:func:`dry_contact_guess` beyond (1 + MAX_STEP) C, where a contact table is active; else None."""
+    if not pr.table.active:
+        return None
+    return dry_contact_guess(pr, load, beyond=(1.0 + MAX_STEP) * pr.bearing.geometry.clearance)
 
 
 def _stalled(stalls: int, history: list[float]) -> bool:
