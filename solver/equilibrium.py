@@ -38,7 +38,8 @@ MAX_BACKTRACK = 6
 # A Newton step of the balance whose MAX_BACKTRACK halvings all fail to lower the force residual
 # is taken anyway (it may leave a kink of the force behind), but BALANCE_STALLS of them in a row
 # end the attempt as failed: the cold start's fallbacks take over, or the error is raised. On
-# the rig at 500 N, 1000 r/min (below the preset's range) every step was such a step, the
+# the rig at 500 N, 1000 r/min (below the preset's range) every step was such a step (the
+# bonded layer's film solve fails at every trial beyond e/C 1.035, docs/validation.md §14), the
 # residual stayed at 0.39 and the 60 iterations took over 10 minutes.
 BALANCE_STALLS = 3
 # ... and so does a search whose force residual has fallen by less than BALANCE_MIN_PROGRESS
