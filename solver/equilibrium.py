@@ -34,6 +34,7 @@ logger = logging.getLogger(__name__)
 __all__ = ["ocvirk_guess", "solve_equilibrium"]
 
 MAX_STEP = 0.25  # largest Newton step, in units of C
+EPS_MIN = 1e-6  # smallest eccentricity ratio of the short-bearing start's root search
 MAX_BACKTRACK = 6
 # A Newton step of the balance whose MAX_BACKTRACK halvings all fail to lower the force residual
 # is taken anyway (it may leave a kink of the force behind), but BALANCE_STALLS of them in a row
@@ -98,7 +99,14 @@ def ocvirk_guess(bearing: Bearing, op: OperatingPoint) -> np.ndarray:
     def load(eps: float) -> float:
         return _ocvirk_load(bearing, op.speed, eps)
 
-    eps = 0.95 if load(0.95) < op.load else brentq(lambda e: load(e) - op.load, 1e-6, 0.95)
+    if load(0.95) < op.load:
+        eps = 0.95
+    elif load(EPS_MIN) >= op.load:
+        # A load so light (below ~1e-4 N on Table 1) that even ε = EPS_MIN carries it: the
+        # short-bearing load is linear in ε there.
+        eps = EPS_MIN * op.load / load(EPS_MIN)
+    else:
+        eps = brentq(lambda e: load(e) - op.load, EPS_MIN, 0.95)
     phi = math.atan2(math.pi * math.sqrt(1 - eps**2), 4 * eps)
     phi = phi if op.speed > 0 else -phi
     return eps * g.clearance * np.array([math.cos(phi), math.sin(phi)])

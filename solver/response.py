@@ -46,8 +46,11 @@ __all__ = [
 ]
 
 METHODS = ("exact", "rk4")
-#: Largest number of steps of one call (memory of the step-grid input: 8 bytes a step).
-MAX_STEPS = 10**9
+#: Largest number of steps of one call. The step grid's times and input are held whole, 16
+#: bytes a step: 5e7 steps are 0.8 GB (1e9 were 16 GB, and `wlbfmu simulate --time 1000` at
+#: the default 1 µs ran out of memory with a traceback). The exact method is exact at any step,
+#: so a longer record takes a larger dt.
+MAX_STEPS = 5 * 10**7
 #: Relative slack when duration/Δt is meant to be a whole number of steps (2 s / 1 µs is
 #: 1999999.9999999998 in floating point).
 STEP_COUNT_RTOL = 1e-9
@@ -367,7 +370,8 @@ def simulate(M, C, K, force, q, q_rate: float, dt: float = 1e-6, method: str = "
     r = T / h
     steps = round(r) if abs(r - round(r)) <= STEP_COUNT_RTOL * max(r, 1.0) else math.floor(r)
     if not 1 <= steps <= MAX_STEPS:
-        raise InputError("dt", dt, f"a step giving 1 to {MAX_STEPS} steps over {T:g} s")
+        raise InputError("dt", dt, f"a step giving 1 to {MAX_STEPS:.0e} steps over {T:g} s "
+                         f"(≥ {T / MAX_STEPS:.2g} s)")
     if not isinstance(every, numbers.Integral) or isinstance(every, bool) or not 1 <= every <= steps:
         raise InputError("every", every, f"an integer in [1, {steps}]")
     every = int(every)

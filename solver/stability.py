@@ -131,8 +131,48 @@ class Modes:
         return complex(self.eigenvalues[0])
 
 
+#: Entries of a K or C column below this times the matrix's largest entry are rounding (64 ε:
+#: the assembly's few products and sums each round at ε).
+FREE_RTOL = 64.0 * np.finfo(float).eps
+
+
+def _eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """τ of M Ẍ + C Ẋ + K X = 0, a free coordinate's double zero taken out exactly.
+
+    A coordinate j on which no force depends (column j of K and C zero to rounding, and of M
+    but for its own mass) is free: the system is block-triangular in it, and X_j contributes
+    τ = 0 twice, exactly. The bearing at rest has one: no film, so nothing resists the journal's
+    motion along the bore (κ) but the contact's k_c sin φ, and φ is 0 to the balance's rounding
+    (1e-14°, which leaves 1e-6 N/m in a K of 5e9 N/m). Left to the dense solver, that double
+    zero came out as ±6.4e-5 1/s at μ_c = 0.2 and +1.7e-16 1/s at μ_c = 0, and rounding read as
+    an instability. "Zero to rounding": below FREE_RTOL times the matrix's largest entry.
+    """
+    n = M.shape[0]
+    own = np.diag(np.diag(M))
+
+    def negligible(a: np.ndarray, j: int) -> bool:
+        return bool(np.all(np.abs(a[:, j]) <= FREE_RTOL * np.abs(a).max()))
+
+    free = [j for j in range(n)
+            if negligible(K, j) and negligible(C, j) and not (M[:, j] - own[:, j]).any()]
+    keep = [j for j in range(n) if j not in free]
+    zeros = np.zeros(2 * len(free), dtype=complex)
+    if not keep:
+        return zeros
+    # Rows of the kept coordinates, columns of the kept ones: the free coordinates' rows (the
+    # forces driving them) do not feed back.
+    Mk, Ck, Kk = (a[np.ix_(keep, keep)] for a in (M, C, K))
+    m = len(keep)
+    Minv = np.linalg.inv(Mk)
+    A = np.block([[np.zeros((m, m)), np.eye(m)], [-Minv @ Kk, -Minv @ Ck]])
+    return np.concatenate([np.linalg.eigvals(A), zeros])
+
+
 def modes(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> Modes:
     """Eigenvalues of M Ẍ + C Ẋ + K X = 0 by a dense solver (numpy.linalg.eigvals).
+
+    A free coordinate (no force depends on it: the bearing at rest, along the bore) gives an
+    exact double zero instead of the dense solver's ±√(rounding) (:func:`_eigenvalues`).
 
     Parameters
     ----------
@@ -149,9 +189,7 @@ def modes(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> Modes:
         raise InputError("M/C/K", (M.shape, C.shape, K.shape), "three square matrices of one size")
     if not (np.isfinite(M).all() and np.isfinite(C).all() and np.isfinite(K).all()):
         raise InputError("M/C/K", "non-finite entries", "finite matrices")
-    Minv = np.linalg.inv(M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
-    tau = np.linalg.eigvals(A)
+    tau = _eigenvalues(M, C, K)
     # Deterministic order: the eigen-solver returns conjugate pairs in either order.
     order = np.lexsort((-tau.imag, -tau.real))
     tau = tau[order]

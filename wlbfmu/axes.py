@@ -17,7 +17,11 @@ from solver.errors import InputError
 
 from .config import key_unit
 
-__all__ = ["OPERATING_UNITS", "Axis", "parse_axis", "parse_values"]
+__all__ = ["MAX_MAP_POINTS", "OPERATING_UNITS", "Axis", "parse_axis", "parse_values"]
+
+#: Most points of one map (each a point solve of ~0.2 s: 1e6 are about two days on one core).
+#: A larger request is a typo, and its arrays alone ran out of memory with a traceback.
+MAX_MAP_POINTS = 10**6
 
 _MU_KEYS = frozenset({"mu", "friction.mu", "dynamics.friction"})
 #: The operating keys (swept like configuration keys, but not in the configuration) and their units.
@@ -87,6 +91,8 @@ def parse_axis(text: str) -> Axis:
         raise InputError("axis", text, "numbers START, STOP and an integer N in KEY:START:STOP:N") from None
     if count < 1 or (count == 1 and lo != hi):
         raise InputError(f"{key}: N", count, "N ≥ 2 (or N = 1 with START = STOP)")
+    if count > MAX_MAP_POINTS:
+        raise InputError(f"{key}: N", count, f"at most {MAX_MAP_POINTS:.0e} values")
     return Axis(key, tuple(float(v) for v in np.linspace(lo, hi, count)))
 
 

@@ -236,6 +236,8 @@ def read_targets(path: str | Path) -> TargetFile:
         raise InputError("targets file", str(path), f"a readable TOML file ({exc.strerror or exc})") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError("targets file", str(path), f"valid TOML ({exc})") from None
+    except UnicodeDecodeError as exc:  # TOML is UTF-8; tomllib raises this one itself
+        raise InputError("targets file", str(path), f"UTF-8 TOML text (byte {exc.start} is not)") from None
     unknown = sorted(set(data) - _TOP)
     if unknown:
         raise InputError(f"{path.name}: top-level key", unknown[0], "[[target]] tables, set or free")

@@ -240,6 +240,9 @@ def _read_toml(path: Path) -> dict[str, Any]:
                           name=str(path)) from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"invalid TOML in {str(path)!r}: {exc}", name=str(path)) from None
+    except UnicodeDecodeError as exc:  # TOML is UTF-8; tomllib raises this one itself
+        raise ConfigError(f"invalid TOML in {str(path)!r}: not UTF-8 text (byte {exc.start})",
+                          name=str(path)) from None
 
 
 def _preset_values(name: str) -> dict[str, Any]:

@@ -48,7 +48,8 @@ def executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Executo
             from distributed import Client
         except ImportError:
             raise MissingDependencyError("distributed", "dask", "a Dask scheduler") from None
-        with Client(scheduler) as client:
+        client = _connect(Client, scheduler)
+        with client:
             logger.info("running on the Dask scheduler at %s", scheduler)
             yield client.get_executor()
         return
@@ -62,3 +63,24 @@ def executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Executo
     with ProcessPoolExecutor(max_workers=int(workers)) as pool:
         logger.info("running on %d local worker processes", int(workers))
         yield pool
+
+
+def _connect(client_type, scheduler: str):
+    """A Dask client of ``scheduler``; a malformed or unreachable address is an input error."""
+    from urllib.parse import urlsplit
+
+    expected = "a Dask scheduler address tcp://HOST:PORT"
+    try:
+        parts = urlsplit(scheduler)
+        port = parts.port
+    except ValueError:
+        port = None
+        parts = None
+    if parts is None or parts.scheme != "tcp" or not parts.hostname or port is None:
+        raise InputError("scheduler", scheduler, expected)
+    try:
+        return client_type(scheduler)
+    # Dask raises OSError (refused, timed out) or ValueError/TypeError from its address parsing;
+    # both mean this address does not lead to a scheduler.
+    except (OSError, ValueError, TypeError) as exc:
+        raise InputError("scheduler", scheduler, f"{expected} that answers ({exc})") from None

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import itertools
+import math
 from collections.abc import Callable
 from concurrent.futures import Executor
 from dataclasses import dataclass
@@ -23,7 +24,7 @@ from solver.errors import InputError
 from solver.params import Bearing
 from solver.sweep import Case, Line, run_lines
 
-from .axes import OPERATING_UNITS, Axis
+from .axes import MAX_MAP_POINTS, OPERATING_UNITS, Axis
 from .config import load_config
 
 __all__ = ["MapSpec", "StabilityMap", "map_to_csv", "plot_map", "run_map"]
@@ -61,6 +62,10 @@ class MapSpec:
         keys = [a.key for a in self.axes]
         if not 1 <= len(keys) <= 3 or len(set(keys)) != len(keys):
             raise InputError("axes", keys, "one to three distinct keys")
+        points = math.prod(len(a.values) for a in self.axes)
+        if points > MAX_MAP_POINTS:
+            raise InputError("map points", points, f"at most {MAX_MAP_POINTS:.0e} (the product of "
+                             "the axes' N; each is a point solve, ~0.2 s)")
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -102,7 +107,9 @@ class StabilityMap:
 
 
 def _bearing(spec: MapSpec, settings: dict[str, float]) -> Bearing:
-    extra = [f"{k}={v!r}" for k, v in settings.items()]
+    # A whole number as an integer literal: an integer key (grooves.count) refuses "4.0", and a
+    # real-valued key takes "4" as 4.0.
+    extra = [f"{k}={int(v) if float(v).is_integer() else v!r}" for k, v in settings.items()]
     return load_config(spec.preset, spec.config, [*spec.overrides, *extra])
 
 

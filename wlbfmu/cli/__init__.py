@@ -118,3 +118,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         # devnull so the interpreter's final flush does not raise again.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as exc:
+        if exc.filename is None:
+            raise
+        # A file the run had to read or write (an --out folder that refuses the file although
+        # it passed the up-front check: sysfs, a full disk, a read-only mount). Files written
+        # before it stay.
+        return _fail(f"cannot use {exc.filename}: {exc.strerror or exc}", EXIT_INPUT)

@@ -106,14 +106,26 @@ def as_options(exc: BaseException, flags: dict[str, str], phrases: dict[str, str
     return InputError(flag, exc.value, expected)
 
 
-def output_folder(path: str) -> Path:
-    """Create ``--out`` (and parents); an existing file there is an input error."""
+def output_folder(path: str | Path) -> Path:
+    """Create ``--out`` (and parents), or say why it cannot be written: an input error.
+
+    Called before the work, so that a folder that cannot be written costs no solve (a table's
+    build took minutes before it reached the folder).
+    """
+    import os
+
     from wlbfmu.errors import InputError
 
     out = Path(path)
     if out.exists() and not out.is_dir():
-        raise InputError("--out", path, "a folder (a file of that name exists)")
-    out.mkdir(parents=True, exist_ok=True)
+        raise InputError("--out", str(path), "a folder (a file of that name exists)")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        why = exc.strerror or exc
+        raise InputError("--out", str(path), f"a folder that can be created ({why})") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise InputError("--out", str(path), "a folder this user can write to")
     return out
 
 

@@ -8,7 +8,7 @@ from typing import Any
 
 from solver.constants import RAD_S_PER_RPM
 
-from ._common import bearing_from, executor_options, print_json, progress_bar
+from ._common import bearing_from, executor_options, output_folder, print_json, progress_bar
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -55,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
 
     loads, speeds = table_nodes(_triple(args.loads, "--loads"), _triple(args.speeds, "--speeds"))
     bearing = bearing_from(args)
+    output_folder(args.out)
     t0 = time.perf_counter()
     with executor(args.workers, args.scheduler) as pool:
         table = build_table(bearing, loads, speeds, pool, progress_bar("table"), config_to_dict(bearing))

@@ -29,10 +29,10 @@ def run(args: argparse.Namespace) -> int:
 
     from wlbfmu.demo import run_demo
 
-    from ._common import print_json
+    from ._common import output_folder, print_json
 
     say = (lambda m: print(m, file=sys.stderr)) if args.json else print
-    summary = run_demo(args.out, args.workers, args.quick, say)
+    summary = run_demo(output_folder(args.out), args.workers, args.quick, say)
     if args.json:
         print_json(summary)
     return 0

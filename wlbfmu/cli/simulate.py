@@ -36,14 +36,13 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Simulate and write the histories."""
-    import numpy as np
 
     from wlbfmu.response import plot_response, point_response, response_to_csv
 
     bearing = bearing_from(args)
+    out = output_folder(args.out)
     pr = point_response(args.load, args.speed, bearing, args.mu, duration=args.time, dt=args.dt,
                         method=args.method, seed=args.seed, output_rate=args.rate)
-    out = output_folder(args.out)
     csv_path = response_to_csv(pr, out / "response.csv")
     png = plot_response(pr, out / "response.png")
     r = pr.response
@@ -51,8 +50,8 @@ def run(args: argparse.Namespace) -> int:
         "load": pr.point.load, "speed_rpm": args.speed, "mu": pr.mu, "lambda_max": r.lambda_max,
         "stable": bool(r.lambda_max <= 0), "method": r.method, "dt": r.dt, "steps": r.steps,
         "success": r.success, "message": r.message, "q_rms": pr.excitation.rms,
-        "rms_velocity": [float(v) for v in np.sqrt(np.mean(r.velocity**2, axis=0))],
-        "rms_acceleration": [float(v) for v in np.sqrt(np.mean(r.acceleration**2, axis=0))],
+        "rms_velocity": _rms(r.velocity),
+        "rms_acceleration": _rms(r.acceleration),
         "csv": str(csv_path), "png": str(png),
         "units": {"load": "N", "speed_rpm": "r/min", "lambda_max": "1/s", "dt": "s", "q_rms": "m",
                   "rms_velocity": "m/s", "rms_acceleration": "m/s^2"},
@@ -71,3 +70,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"  wrote {csv_path}")
         print(f"  wrote {png}")
     return 0 if r.success else 3
+
+
+def _rms(x) -> list[float]:
+    """Column RMS of finite histories, scaled by the column's peak first: an unstable run's
+    last samples reach 1e200, whose squares overflow to inf (and inf is not JSON)."""
+    import numpy as np
+
+    peak = np.max(np.abs(x), axis=0) if len(x) else np.zeros(x.shape[1])
+    safe = np.where(peak > 0.0, peak, 1.0)
+    return [float(v) for v in peak * np.sqrt(np.mean((x / safe) ** 2, axis=0))] if len(x) else \
+        [0.0] * x.shape[1]

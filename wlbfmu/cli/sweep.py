@@ -52,9 +52,11 @@ def _loads(text: str) -> list[float]:
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep and print the crossings."""
+    import math
+
     import numpy as np
 
-    from solver.constants import FRICTION_RANGE, SPEED_RANGE_RPM
+    from solver.constants import FRICTION_RANGE, RAD_S_PER_RPM, SPEED_RANGE_RPM
     from solver.errors import check_finite
     from wlbfmu.errors import InputError
     from wlbfmu.sweep import (
@@ -76,6 +78,12 @@ def run(args: argparse.Namespace) -> int:
     with executor(args.workers, args.scheduler) as pool:
         scans = speed_sweep(bearing, loads, speeds, mu, pool, progress_bar("sweep"))
     d = speed_sweep_to_dict(scans)
+    if not any(p.converged for s in scans for p in s.points):
+        from solver.errors import ConvergenceError
+
+        # Nothing to plot or to read a crossing from: a failed run (exit 3), not an empty sweep.
+        first = next((p.message for s in scans for p in s.points if p.message), "")
+        raise ConvergenceError(f"speed sweep: no point converged ({first})", 0, math.nan)
     if args.out:
         out = output_folder(args.out)
         d["csv"] = str(speed_sweep_to_csv(scans, out / "speed_sweep.csv"))
@@ -84,13 +92,16 @@ def run(args: argparse.Namespace) -> int:
         print_json(d)
         return 0
     print(f"speed sweep {lo:g}-{hi:g} r/min ({args.points} log-spaced points), μ_c = {mu:g}")
-    for s, crit, lift in zip(scans, d["critical_speed_rpm"], d["liftoff_speed_rpm"], strict=True):
-        def show(v: Any) -> str:
-            if v is None:
+    for s in scans:
+        def show(crossings: Any) -> str:
+            if not crossings:
                 return "none in range"
-            return ", ".join(f"{x:.1f}" for x in (v if isinstance(v, list) else [v])) + " r/min"
+            # An unconverged crossing is its bracket's midpoint: shown, and flagged as such.
+            return ", ".join(f"{c.speed / RAD_S_PER_RPM:.1f} r/min"
+                             + ("" if c.converged else " (NOT converged: the bracket's midpoint)")
+                             for c in crossings)
         failed = sum(not p.converged for p in s.points)
-        print(f"  W = {s.load:g} N: critical speed {show(crit)}; lift-off speed {show(lift)}"
+        print(f"  W = {s.load:g} N: critical speed {show(s.critical)}; lift-off speed {show(s.liftoff)}"
               + (f"; {failed} points did not converge" if failed else ""))
     for key in ("csv", "png"):
         if key in d:

@@ -1,0 +1,136 @@
+"""Command line at the edges of its input: files it cannot read or write, requests too large to
+hold, loads too light for the start's root search, runs in which nothing converged, and a
+bearing at rest. Each case was a traceback, a silent result or a verdict of rounding error."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from solver.stability import modes
+from wlbfmu.cli import main
+
+#: Exit status of an input error / a run that failed.
+EXIT_INPUT, EXIT_CONVERGENCE = 2, 3
+#: A coarse grid keeps the solver-backed tests quick.
+COARSE = ["--set", "grid.n_theta=48", "--set", "grid.n_axial=13"]
+
+
+def _one_line_error(err: str, named: str) -> None:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("wlbfmu: error: ")
+    assert named in lines[0]
+
+
+def test_config_that_is_not_utf8_is_an_input_error(tmp_path: Path, capsys) -> None:
+    bad = tmp_path / "binary.toml"
+    bad.write_bytes(b"\xff\xfe\x00garbage")
+    assert main(["config", "--config", str(bad)]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "UTF-8")
+    assert main(["calibrate", str(bad), "--out", str(tmp_path / "cal")]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "UTF-8")
+
+
+@pytest.mark.parametrize("command", [
+    ["build", "--loads", "500:8000:2", "--speeds", "10:2000:2"],
+    ["simulate", "--time", "0.01"],
+    ["demo", "--quick"],
+])
+def test_out_below_a_file_is_refused_before_any_work(command: list[str], tmp_path: Path, capsys) -> None:
+    blocker = tmp_path / "afile"
+    blocker.write_text("")
+    # ``build`` solved its whole table before it reached the folder; now nothing is solved (the
+    # error comes at once, and no table file appears).
+    assert main([*command, "--out", str(blocker / "sub")]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "--out")
+    assert not any(tmp_path.rglob("*.npz"))
+
+
+@pytest.mark.parametrize("address", ["foo", "http://localhost:8786", "tcp://127.0.0.1"])
+def test_malformed_scheduler_address_is_an_input_error(address: str, tmp_path: Path, capsys) -> None:
+    assert main(["map", *COARSE, "--x", "load:500:1000:2", "--y", "mu:0:0.4:2",
+                 "--out", str(tmp_path), "--scheduler", address]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "tcp://HOST:PORT")
+
+
+def test_map_too_large_to_hold_is_an_input_error(tmp_path: Path, capsys) -> None:
+    assert main(["map", "--x", "load:500:8000:100000", "--y", "mu:0:0.4:100000",
+                 "--out", str(tmp_path)]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "at most 1e+06")
+
+
+def test_map_over_an_integer_key(tmp_path: Path, capsys) -> None:
+    """The axis's values are floats; an integer key refused "4.0" at every point."""
+    assert main(["map", *COARSE, "--x", "grooves.count:4:8:2", "--y", "mu:0:0.4:2",
+                 "--out", str(tmp_path), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["failed"] == []
+
+
+def test_map_where_no_point_converges_is_a_failed_run(tmp_path: Path, capsys) -> None:
+    assert main(["map", *COARSE, "--set", "tolerances.max_equilibrium_iterations=1",
+                 "--x", "load:2000:3000:2", "--y", "mu:0:0.4:2", "--out", str(tmp_path)]) == EXIT_CONVERGENCE
+    assert "no point of the map converged" in capsys.readouterr().err
+    assert (tmp_path / "map.csv").exists()  # the failures and their messages are kept
+
+
+def test_sweep_where_no_point_converges_is_a_failed_run(tmp_path: Path, capsys) -> None:
+    """It crashed in the plot (a log axis of NaN)."""
+    assert main(["sweep", "speed", *COARSE, "--set", "tolerances.max_equilibrium_iterations=1",
+                 "--from", "10", "--to", "2000", "--load", "2500", "--points", "3",
+                 "--out", str(tmp_path)]) == EXIT_CONVERGENCE
+    _one_line_error(capsys.readouterr().err, "no point converged")
+
+
+@pytest.mark.parametrize("load", [1e-4, 1e-7])
+def test_load_lighter_than_the_start_search_converges(load: float, capsys) -> None:
+    """The short-bearing start's root search began at ε = 1e-6, which already carries 1e-4 N."""
+    assert main(["point", *COARSE, "--load", str(load), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["converged"]
+    # The film alone carries the load, along the load line (the balance's own tolerance).
+    assert d["film_force"][0] == pytest.approx(-load, rel=1e-3)
+
+
+def test_simulate_that_overflows_still_prints_strict_json(tmp_path: Path, capsys) -> None:
+    """An unstable run's last finite samples reach 1e300; their squares overflowed to inf in the
+    RMS, and ``--json`` refused to print inf."""
+    assert main(["simulate", *COARSE, "--load", "8000", "--speed", "400", "--mu", "2", "--time", "40",
+                 "--dt", "1e-4", "--rate", "100", "--out", str(tmp_path), "--json"]) == EXIT_CONVERGENCE
+    d = json.loads(capsys.readouterr().out)
+    assert not d["success"]
+    assert all(math.isfinite(v) for v in d["rms_velocity"] + d["rms_acceleration"])
+
+
+def test_simulate_longer_than_memory_is_an_input_error(tmp_path: Path, capsys) -> None:
+    """1000 s at 1 µs are 1e9 steps: 16 GB of step grid, out of memory with a traceback."""
+    assert main(["simulate", *COARSE, "--time", "1000", "--out", str(tmp_path)]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "dt")
+
+
+def test_free_coordinate_gives_an_exact_double_zero() -> None:
+    """A coordinate no force depends on (here the second, driven by the first but not acting
+    back) has τ = 0 twice; the others are those of the system without it (block-triangular)."""
+    M = np.diag([2.0, 1.0, 3.0])
+    K = np.array([[5e9, 0.0, 1e9], [1e9, 0.0, 2e9], [1e9, 0.0, 4e9]])
+    C = np.array([[1e4, 0.0, 0.0], [3e3, 0.0, 0.0], [0.0, 0.0, 2e4]])
+    tau = modes(M, C, K).eigenvalues
+    assert np.count_nonzero(tau == 0.0) == 2
+    keep = [0, 2]
+    reduced = modes(M[np.ix_(keep, keep)], C[np.ix_(keep, keep)], K[np.ix_(keep, keep)]).eigenvalues
+    np.testing.assert_allclose(np.sort_complex(tau[tau != 0.0]), np.sort_complex(reduced), rtol=1e-12)
+
+
+@pytest.mark.parametrize("mu", ["0", "0.2"])
+def test_bearing_at_rest_is_not_unstable_by_rounding(mu: str, capsys) -> None:
+    """At n = 0 nothing resists the journal along the bore; the dense solver's ±6.4e-5 1/s
+    (μ_c = 0.2) and +1.7e-16 1/s (μ_c = 0) read as UNSTABLE."""
+    assert main(["point", *COARSE, "--speed", "0", "--mu", mu, "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["lambda_max"] == 0.0
+    assert d["stable"]
