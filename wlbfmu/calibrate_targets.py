@@ -300,6 +300,10 @@ def parse_free(items: Sequence[str] | Sequence[tuple[str, float, float]], preset
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise InputError("free", key, "a numeric key (its value here is "
                              f"{value!r}; give it a number in overrides: {key}=VALUE)")
+        if isinstance(value, int):
+            # A least-squares fit moves keys continuously; an integer key (grooves.count) cannot
+            # take its trial values, and every target then failed to build.
+            raise InputError("free", key, "a real-valued key (this one takes whole numbers only)")
         if not (math.isfinite(lo) or lo == -math.inf) or not (math.isfinite(hi) or hi == math.inf) \
                 or math.isnan(lo) or math.isnan(hi) or lo >= hi:
             raise InputError("free", f"{key}={lo:g}:{hi:g}", "bounds LO < HI")
