@@ -155,7 +155,7 @@ class Grooves(_Section, section="grooves"):
         check_finite("grooves.width", self.width, 0.0, limit, lo_open=self.count > 0,
                      unit="rad (less than the groove pitch)")
         if self.count and self.width >= limit:
-            raise InputError("grooves.width", self.width, f"< groove pitch {limit:.4g} rad")
+            raise InputError("grooves.width", self.width, f"< groove pitch {limit:.12g} rad")
         if self.offset is not None:
             check_finite("grooves.offset", self.offset, -2 * math.pi, 2 * math.pi, unit="rad")
 
@@ -414,6 +414,14 @@ class Bearing:
     regime: Regime = field(default_factory=Regime)
     tolerances: Tolerances = field(default_factory=Tolerances)
     dynamics: Dynamics = field(default_factory=Dynamics)
+
+    def __post_init__(self) -> None:
+        # The one check across sections: a roughness as large as the clearance leaves no film
+        # for the model to describe (the flow factors' fits end at h/σ = 0.5, and the
+        # asperities would fill the bore); σ = 0.5 mm in a 0.1 mm clearance gave h_min 580 µm.
+        C, sigma = self.geometry.clearance, self.surface.roughness
+        if sigma >= C:
+            raise InputError("surface.roughness", sigma, f"< geometry.clearance = {C:g} m")
 
     def with_(self, **sections: object) -> Bearing:
         """Return a copy with whole sections replaced (``bearing.with_(grid=Grid(80, 21))``)."""

@@ -134,3 +134,43 @@ def test_bearing_at_rest_is_not_unstable_by_rounding(mu: str, capsys) -> None:
     d = json.loads(capsys.readouterr().out)
     assert d["lambda_max"] == 0.0
     assert d["stable"]
+
+
+def test_demo_refuses_no_workers_before_it_starts(tmp_path: Path, capsys) -> None:
+    assert main(["demo", "--quick", "--workers", "0", "--out", str(tmp_path)]) == EXIT_INPUT
+    out, err = capsys.readouterr()
+    assert out == ""  # "1/5 building ..." was printed first
+    _one_line_error(err, "--workers")
+
+
+def test_one_key_twice_in_a_file_under_two_names(tmp_path: Path, capsys) -> None:
+    """friction.mu is an alias of dynamics.friction; the second silently won."""
+    path = tmp_path / "twice.toml"
+    path.write_text("[friction]\nmu = 0.3\n[dynamics]\nfriction = 0.1\n")
+    assert main(["config", "--config", str(path)]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "give it once")
+
+
+def test_roughness_above_the_clearance_is_refused(capsys) -> None:
+    assert main(["point", "--set", "surface.roughness=5e-4"]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "< geometry.clearance")
+
+
+def test_degree_key_errors_show_the_typed_value(capsys) -> None:
+    """30° went to radians and back as 29.999999999999996, the pitch as 30.0001."""
+    assert main(["point", "--set", "grooves.count=12", "--set", "grooves.width_deg=30"]) == EXIT_INPUT
+    err = capsys.readouterr().err
+    assert "= 30.0 is invalid" in err
+    assert "pitch 30 deg" in err
+
+
+@pytest.mark.parametrize(("k", "attitude", "named"), [
+    ([[True, 0], [0, 1e8]], 5.0, "k"),
+    ([[1e308, 0], [0, 1e8]], 5.0, "k"),
+    ([[1e8, 0], [0, 1e8]], 500.0, "attitude_deg"),
+])
+def test_eig_coefficients_out_of_range(k, attitude: float, named: str, tmp_path: Path, capsys) -> None:
+    path = tmp_path / "c.json"
+    path.write_text(json.dumps({"k": k, "b": [[1e5, 0], [0, 1e5]], "k_c": 1e8, "attitude_deg": attitude}))
+    assert main(["eig", "--coeffs", str(path)]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, named)

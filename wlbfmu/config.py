@@ -277,8 +277,23 @@ def _override_items(overrides: Mapping[str, Any] | Sequence[str]) -> Iterator[tu
 
 
 def _parse(items: Iterable[tuple[str, Any]], source: str | None) -> dict[str, Any]:
-    """``{canonical key: value in the field's SI unit}`` from raw (key, value) pairs."""
-    return {(k := _lookup(key, source)).key: _coerce(k, value, source) for key, value in items}
+    """``{canonical key: value in the field's SI unit}`` from raw (key, value) pairs.
+
+    In a file, a key given twice under two names (``friction.mu`` and ``dynamics.friction``)
+    is an error: TOML itself refuses a repeated key, and the alias let the second win silently.
+    On the command line the last ``--set`` of a key wins, as options do.
+    """
+    out: dict[str, Any] = {}
+    named: dict[str, str] = {}
+    for key, value in items:
+        k = _lookup(key, source)
+        if source is not None and k.key in named:
+            raise ConfigError(f"{key!r} and {named[k.key]!r} set the same key {k.key!r}"
+                              f"{_where(source)}: give it once", name=key, value=value,
+                              expected="each key once")
+        named[k.key] = key
+        out[k.key] = _coerce(k, value, source)
+    return out
 
 
 def _where(source: str | None) -> str:
@@ -361,7 +376,9 @@ def _in_config_terms(exc: InputError) -> InputError:
     section, _, field = exc.name.partition(".")
     if (section, field) not in _DEGREE_FIELDS:
         return exc
-    value = math.degrees(exc.value) if isinstance(exc.value, numbers.Real) else exc.value
+    # The value the user typed, back from radians: round-trip noise (30 → 29.999999999999996)
+    # trimmed to 12 significant digits.
+    value = float(f"{math.degrees(exc.value):.12g}") if isinstance(exc.value, numbers.Real) else exc.value
     expected = _NUMBER.sub(lambda m: f"{math.degrees(float(m.group())):.6g}", exc.expected)
     return InputError(f"{exc.name}_deg", value, re.sub(r"\brad\b", "deg", expected))
 

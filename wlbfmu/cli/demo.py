@@ -28,9 +28,12 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from wlbfmu.demo import run_demo
+    from wlbfmu.errors import InputError
 
     from ._common import output_folder, print_json
 
+    if args.workers < 1:  # before step 1 is announced
+        raise InputError("--workers", args.workers, "an integer ≥ 1")
     say = (lambda m: print(m, file=sys.stderr)) if args.json else print
     summary = run_demo(output_folder(args.out), args.workers, args.quick, say)
     if args.json:

@@ -31,6 +31,11 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
     p.set_defaults(run=run)
 
 
+#: Largest film coefficient accepted [N/m, N·s/m]: the bound of k_c in
+#: solver.stability.system_matrices. 1e308 overflowed M⁻¹K to inf and came out "stable".
+MATRIX_BOUND = 1e15
+
+
 def _matrix(d: dict[str, Any], key: str, source: str):
     import numpy as np
 
@@ -38,12 +43,18 @@ def _matrix(d: dict[str, Any], key: str, source: str):
 
     if key not in d:
         raise InputError(f"{source}: {key}", None, f"a 2x2 matrix under key {key!r}")
+    expected = f"a 2x2 matrix of numbers of magnitude ≤ {MATRIX_BOUND:g}"
+    rows = d[key]
+    # JSON true/false would pass as 1.0/0.0 through NumPy's conversion.
+    if not (isinstance(rows, list) and all(isinstance(r, list) for r in rows)) or any(
+            isinstance(x, bool) for r in rows for x in r):
+        raise InputError(f"{source}: {key}", rows, expected)
     try:
-        m = np.array(d[key], dtype=float)
+        m = np.array(rows, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"{source}: {key}", d[key], "a 2x2 matrix of numbers") from None
-    if m.shape != (2, 2) or not np.isfinite(m).all():
-        raise InputError(f"{source}: {key}", d[key], "a 2x2 matrix of finite numbers")
+        raise InputError(f"{source}: {key}", rows, expected) from None
+    if m.shape != (2, 2) or not np.isfinite(m).all() or np.abs(m).max() > MATRIX_BOUND:
+        raise InputError(f"{source}: {key}", rows, expected)
     return m
 
 
@@ -74,6 +85,7 @@ def read_coefficients(path: str) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     """Compute and print the modes."""
+    from solver.errors import check_finite
     from solver.stability import modes, system_matrices
     from wlbfmu.point import modes_to_dict
 
@@ -82,6 +94,9 @@ def run(args: argparse.Namespace) -> int:
     k, b = _matrix(d, "k", args.coeffs), _matrix(d, "b", args.coeffs)
     kc = _number(d, "k_c", args.coeffs, None)
     phi_deg = _number(d, "attitude_deg", args.coeffs, args.phi_deg)
+    # Checked in the unit it was given in (the solver's check names radians).
+    check_finite(f"{args.coeffs}: attitude_deg" if args.phi_deg is None else "--phi-deg", phi_deg,
+                 -180.0, 180.0, unit="deg")
     mu = args.mu if args.mu is not None else float(d.get("mu") or bearing.dynamics.friction)
     m = modes(*system_matrices(k, b, kc, math.radians(phi_deg), bearing.dynamics, mu))
     out = {"attitude_deg": phi_deg, "k_c": kc, "bush_coupling": bearing.dynamics.bush_coupling,
