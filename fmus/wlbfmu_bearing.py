@@ -11,7 +11,18 @@ At run time the importing process needs Python with NumPy; nothing of wlbfmu or 
 Error handling: pythonfmu 0.7 turns a Python exception into fmi2Fatal, so nothing here raises.
 Bad inputs (NaN, infinite, negative) or parameters make ``do_step`` log an error and return
 False, which pythonfmu reports as fmi2Discard; the state is left as it was, and the next step
-with good inputs proceeds.
+with good inputs proceeds. The same goes for a step after ``fmi2Terminate``, and for a step from a
+communication point before the FMU's time (the start time or the end of the last step): going
+back needs a restored FMU state.
+
+FMU states (``fmi2Get/Set/(De)SerializeFMUstate``) are checked before they are restored. A state
+this FMU could not have saved is refused with an fmi2Error log, and the instance keeps its state:
+bytes that are not JSON, missing or unknown keys, values of the wrong type or shape, non-finite
+numbers. pythonfmu 0.7 still reports both calls as fmi2OK. Its C layer returns another status
+only when Python raises, and that is fmi2Fatal: it frees the instance while the importer still
+holds it, and fmpy crashes on the next call. After a refused restore the next step must start at
+the time of the state that was kept, so a master that did not read the log stops there
+(fmi2Discard).
 """
 
 from __future__ import annotations
@@ -32,6 +43,7 @@ from pythonfmu.enums import Fmi2Initial, Fmi2Status
 _BASE = __name__.removesuffix("_impl")
 rt = importlib.import_module(_BASE + "_runtime")
 iface = importlib.import_module(_BASE + "_interface")
+states = importlib.import_module(_BASE + "_states")
 #: Operating tables read in this process: {(path, mtime): RuntimeTable}; read-only once built,
 #: so instances share them (an instantiation then costs no file read or slope computation).
 _TABLES: dict = {}
@@ -51,6 +63,9 @@ assert REAL_OUTPUTS[:10] == ("xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta",
                             "q"), "the interface and the slave disagree on the motion outputs"
 assert REAL_OUTPUTS[10:] == rt.ALGEBRAIC, "the interface and the runtime disagree on the outputs"
 ALGEBRAIC_OUTPUTS = rt.ALGEBRAIC
+#: Relative tolerance on the communication point [-]: a master that computes its time as k·h
+#: instead of summing the steps is a few ulps off the FMU's time.
+TIME_SNAP = 1e-9
 
 
 class WlbfmuBearing(Fmi2Slave):
@@ -82,6 +97,9 @@ class WlbfmuBearing(Fmi2Slave):
         # parameter is set, the inputs change or a state is restored: the next step then checks and
         # prepares again
         self._ctx = None
+        # the FMU's time: the start time, then the end of the last good step (None: not set up)
+        self._time = None
+        self._restore_refused = False  # the last fmi2SetFMUstate was refused: the next step must be at _time
         table = Path(self.resources or ".") / TABLE_FILE
         if table.is_file():  # read-only: at build time the resources folder is pythonfmu's temp copy
             key = (str(table.resolve()), table.stat().st_mtime_ns)
@@ -161,6 +179,16 @@ class WlbfmuBearing(Fmi2Slave):
                 self._update_outputs(self.q, hold=False)
 
     # -- the FMI 2.0 state machine ------------------------------------------------------------------
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        # FMI 2.0: the first step starts at startTime (a non-finite one sets no reference)
+        self._time = start_time if math.isfinite(start_time) else None
+
+    def terminate(self):
+        # pythonfmu 0.7 tracks no state, and FMI 2.0 allows no step after fmi2Terminate (only
+        # fmi2Reset leads back): do_step refuses from here on
+        self._mode = "terminated"
+        self._ctx = None
+
     def enter_initialization_mode(self):
         self._mode = "initialization"
         self._real_setters = None
@@ -176,9 +204,16 @@ class WlbfmuBearing(Fmi2Slave):
 
     def do_step(self, current_time, step_size):
         if self._mode != "step":
-            self.log(f"t = {current_time:g} s: doStep in the {self._mode} state is refused: FMI 2.0 allows "
-                     "doStep only after exitInitializationMode", Fmi2Status.error)
+            rule = ("FMI 2.0 allows no doStep after fmi2Terminate (fmi2Reset starts over)" if self._mode
+                    == "terminated" else "FMI 2.0 allows doStep only after exitInitializationMode")
+            self.log(f"t = {current_time:g} s: doStep in the {self._mode} state is refused: {rule}",
+                     Fmi2Status.error)
             return False
+        if self._time is not None and current_time != self._time:
+            problem = self._time_problem(current_time)
+            if problem:
+                self.log(f"t = {current_time:g} s: {problem}; step refused, state kept", Fmi2Status.error)
+                return False
         self._dirty = False
         if self._ctx is not None and (self.W, self.n) != self._prepared:
             self._ctx = None  # the inputs moved (or are NaN): check and prepare again
@@ -192,6 +227,7 @@ class WlbfmuBearing(Fmi2Slave):
             self.log(f"t = {current_time:g} s: {problem}; step refused, state kept", Fmi2Status.error)
             return False
         if current_time + step_size == current_time:
+            self._time, self._restore_refused = current_time, False
             return True  # the step does not move time: nothing changes
         r = self._runtime
         z0 = r.z  # the run time replaces its state vector, never writes into it
@@ -205,7 +241,29 @@ class WlbfmuBearing(Fmi2Slave):
             self.log(f"t = {current_time:g} s: the state cannot be advanced by {step_size!r} s ({done}); "
                      "step refused, state kept", Fmi2Status.error)
             return False
+        self._time, self._restore_refused = current_time + step_size, False
         return True
+
+    def _time_problem(self, t: float) -> str:
+        """Why a step from ``t`` [s] does not fit the FMU's time ("" when it does).
+
+        FMI 2.0: the communication point follows the FMU's state (the start time, the end of the
+        last step or the time of a restored state). A step back would integrate a second time from
+        a later state, so it is refused. A step ahead is taken, skipping the interval in between: a
+        master moves on after a refused step (the CAN bridge does), and FMI 2.0 lets a slave follow
+        the master's time. After a refused restore both are refused, because the master then
+        believes the FMU is at the time of the state it tried to restore.
+        """
+        end = self._time
+        slack = TIME_SNAP * abs(end)
+        if self._restore_refused and abs(t - end) > slack:
+            return (f"the last fmi2SetFMUstate was refused, so the FMU is still at t = {end!r} s: expected "
+                    f"a step from there, got currentCommunicationPoint = {t!r} s")
+        if end - t > slack:
+            return (f"currentCommunicationPoint = {t!r} s is before the FMU's time, {end!r} s (the start "
+                    f"time or the end of the last step): expected {end!r} s; to step again from an earlier "
+                    "time, restore an FMU state saved there")
+        return ""
 
     def _advance(self, current_time: float, step_size: float):
         """The step proper: True, or why the state cannot be advanced (nothing has been set)."""
@@ -373,18 +431,49 @@ class WlbfmuBearing(Fmi2Slave):
         state["_warned_range"] = self._warned_range
         state["_warned_saturation"] = self._warned_saturation
         state["_mode"] = self._mode
+        state["_time"] = self._time
         return state
 
     def _set_fmu_state(self, state):
+        """Restore ``state``, or refuse it with an fmi2Error log and keep the instance as it was.
+
+        Never raises (a Python exception is fmi2Fatal in pythonfmu 0.7). What is refused:
+        :func:`wlbfmu.fmu.states.state_problem`, and a held operating point that cannot be analysed.
+        """
+        r = self._runtime
+        problem = states.state_problem(state, r is not None)
+        if not problem and r is not None:
+            try:  # the eigen-analysis of the held point: the one part that can fail (changing nothing)
+                r.hold(state["_held"])
+            except Exception as exc:  # noqa: BLE001 - the FMI boundary: a raise here is fmi2Fatal
+                problem = (f"'_held' = {states.show(state['_held'])} cannot be analysed "
+                           f"({type(exc).__name__}: {exc})")
+        if problem:
+            self._restore_refused = True
+            self.log(f"fmi2SetFMUstate refused: {problem}; the instance keeps its state "
+                     f"(t = {self._time!r} s)", Fmi2Status.error)
+            return
         state = dict(state)
         z = state.pop("_z", None)
-        held = state.pop("_held", None)
+        state.pop("_held", None)
+        mode = state.pop("_mode")
+        for v in iface.VARIABLES:
+            if v.type == "Real":
+                state[v.name] = float(state[v.name])
         super()._set_fmu_state(state)
+        if self._mode != "terminated":  # fmi2Terminate is final: a state restores values, not the mode
+            self._mode = mode
+        self._restore_refused = False
         self._real_setters = None
         self._checked = None
         self._ctx = None
         self._shown = None
         self._prepared = None
-        if z is not None and self._runtime is not None:
-            self._runtime.z = np.array(z, dtype=float)
-            self._runtime.hold(held)
+        if r is not None:
+            r.z = np.array(z, dtype=float)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes):
+        """The FMU state in fmi2DeSerializeFMUstate's bytes; never raises
+        (:func:`wlbfmu.fmu.states.from_bytes`)."""
+        return states.from_bytes(state)

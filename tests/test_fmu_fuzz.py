@@ -2,13 +2,14 @@
 
 Hypothesis draws (derandomised: the same 200 sequences on every run) sequences of sets (inputs,
 parameters, outputs, wrong types, unknown references, non-finite and out-of-range values),
-steps (from 1e-320 s to 1e6 s, zero, negative, non-finite, times that overflow) and state
-save/restore. Each sequence runs in a forked child (a crash, e.g. fmpy calling an instance after
-fmi2Fatal, ends that child only), which checks after every call:
+steps (from 1e-320 s to 1e6 s, zero, negative, non-finite, times that overflow, times before the
+last step's end), state save/restore, and arbitrary bytes restored as a serialized state. Each
+sequence runs in a forked child (a crash, e.g. fmpy calling an instance after fmi2Fatal, ends that
+child only), which checks after every call:
 
 * no call returns fmi2Fatal or fmi2Error-from-an-exception (the instance must survive);
 * every fmi2OK step leaves every Real output finite;
-* every refused (fmi2Discard) step leaves every output as it was.
+* every refused (fmi2Discard) step, and every restore of bytes, leaves every output as it was.
 """
 
 from __future__ import annotations
@@ -51,6 +52,8 @@ _op = st.one_of(
     st.tuples(st.just("set"), _names, _values),
     st.tuples(st.just("step"), _steps, st.sampled_from([None, 1e308, 5e-3])),
     st.tuples(st.just("save")), st.tuples(st.just("restore")),
+    st.tuples(st.just("restore bytes"), st.one_of(st.binary(max_size=64), st.sampled_from(
+        [b"{", b"", b"[]", b"{}", b'{"xi": NaN}', b"[" * 10_000]))),
     st.tuples(st.just("wrong"), st.sampled_from(["getReal", "getInteger", "getBoolean", "setReal"]),
               st.sampled_from(["stable", "regime", "xi", 9999])),
 )
@@ -120,6 +123,14 @@ def _run(fmu_path: str, unzip: str, start: dict, ops: list) -> str:
             saved = s.getFMUState()
         elif op[0] == "restore" and saved is not None:
             call(s.setFMUState, saved)
+        elif op[0] == "restore bytes":  # refused with a log, never fmi2Fatal; the state kept
+            before = outputs()
+            ok, state = call(s.deSerializeFMUstate, op[1])
+            if ok:
+                call(s.setFMUState, state)
+                s.freeFMUState(state)
+            if [repr(x) for x in outputs()] != [repr(x) for x in before]:
+                return f"restoring the bytes {op[1]!r} changed the outputs"
         elif op[0] == "wrong":
             vr = var[op[2]].valueReference if op[2] in var else op[2]
             f = {"getReal": s.getReal, "getInteger": s.getInteger, "getBoolean": s.getBoolean}.get(op[1])

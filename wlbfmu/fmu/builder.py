@@ -37,7 +37,7 @@ TEMPLATE_MODULE = "wlbfmu_bearing"
 TEMPLATE_CLASS = "WlbfmuBearing"
 #: The modules copied into the FMU as ``<module>_<part>.py`` (the run time and the variable table):
 #: NumPy only, each importing its siblings under the same prefix.
-RUNTIME_MODULES = ("runtime", "numerics", "operating", "model", "interface")
+RUNTIME_MODULES = ("runtime", "numerics", "operating", "model", "interface", "states")
 _NAME = re.compile(r"^[A-Z][A-Za-z0-9]{0,62}$")
 #: The FMU's entry script. pythonfmu 0.7 compiles and executes this file at every instantiation
 #: (and keeps part of what that allocates), so it only subclasses the slave of ``<module>_impl``,
