@@ -16,6 +16,7 @@ inside each communication step. Pure Python (math only); the module name is uniq
 
 from __future__ import annotations
 
+import json
 import math
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
@@ -139,3 +140,42 @@ class WlbfmuShaftline(Fmi2Slave):
         state["_x"] = list(self._x)
         state["_phase"] = self._phase
         return state
+
+    # pythonfmu 0.7 turns a Python exception in the state calls into fmi2Fatal, which frees the
+    # instance while the importer still holds it: a state that is not one of this FMU's is
+    # refused with a log instead, and the instance keeps its own (as the bearing FMU does).
+    def _set_fmu_state(self, state):
+        problem = _state_problem(state, self._get_fmu_state())
+        if problem:
+            self.log(f"fmi2SetFMUstate refused: {problem}; the instance keeps its state", Fmi2Status.error)
+            return
+        super()._set_fmu_state(state)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes):
+        try:
+            return json.loads(state.decode("utf-8"))
+        except Exception as exc:  # noqa: BLE001 - the FMI boundary: a raise here is fmi2Fatal
+            return {"_refused": f"the serialized state is not JSON text ({type(exc).__name__})"}
+
+
+def _finite(x) -> bool:
+    return isinstance(x, float | int) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def _state_problem(state, own: dict) -> str:
+    """Why ``state`` is not a state of this FMU ("" when it is one): the same keys as ``own``,
+    finite numbers, and a state vector of four."""
+    if not isinstance(state, dict):
+        return f"expected a JSON object, got {type(state).__name__}"
+    if "_refused" in state:
+        return str(state["_refused"])
+    if set(state) != set(own):
+        return f"expected the keys {sorted(own)}, got {sorted(state)}"
+    for key, value in state.items():
+        ok = (isinstance(value, list) and len(value) == 4 and all(map(_finite, value))) if key == "_x" \
+            else _finite(value)
+        if not ok:
+            expected = "four finite numbers" if key == "_x" else "a finite number"
+            return f"{key!r} = {value!r:.60}: expected {expected}"
+    return ""
