@@ -194,3 +194,40 @@ def test_a_plain_extended_message_needs_its_exact_id_not_j1939(bearing_fmu):
     frames.sort(key=lambda f: f.timestamp)
     r = replay_log(frames, Database(messages=[m]), bearing_fmu, ["W=Ext.Load", "n=Ext.Speed"])
     assert r.counts["unknown_id"] == len(frames) // 2
+
+
+#: The rig's messages with ShaftTorque moved onto ShaftSpeed's frame ID 0x101 (its overlapping
+#: signal dropped, so that strict loading refuses nothing else).
+SHARED_ID_DBC = OVERLAPPING_DBC.replace(
+    'BO_ 259 ShaftTorque: 8 Rig\n SG_ Torque : 0|16@1- (0.1,0) [-3276.8|3276.7] "N.m" Rig\n'
+    ' SG_ TorqueLow : 0|8@1+ (1,0) [0|255] "" Rig\n',
+    'BO_ 257 ShaftTorque: 8 Rig\n SG_ Torque : 0|16@1- (0.1,0) [-3276.8|3276.7] "N.m" Rig\n')
+
+
+def test_a_frame_id_shared_by_two_messages_is_named(bearing_fmu, tmp_path, capsys, caplog):
+    """Two messages of one frame ID (ShaftSpeed and ShaftTorque on 0x101): cantools only logs
+    "Overwriting message ...", and the mapped ShaftSpeed then never decodes. Strict: one line
+    naming the ID and both messages, exit 2; --no-dbc-strict: a warning naming them."""
+    import logging
+
+    from .can_helpers import good, rig_db, write_log
+
+    assert "BO_ 259" not in SHARED_ID_DBC  # the premise: the replacement took place
+    dbc = tmp_path / "shared.dbc"
+    dbc.write_text(SHARED_ID_DBC)
+    log = write_log(tmp_path / "l.asc", [f for k in range(50) for f in good(rig_db(), 0.02 * k)])
+    base = ["replay", str(log), "--dbc", str(dbc), "--fmu", str(bearing_fmu), "--map",
+            "W=BearingLoad.LoadCmd", "--map", "n=ShaftSpeed.Speed", "--json"]
+    with caplog.at_level(logging.WARNING):
+        assert main(base) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "0x101" in line
+    assert "ShaftSpeed and ShaftTorque" in line
+    assert "--no-dbc-strict" in line
+    assert not [r for r in caplog.records if "Overwriting" in r.getMessage()]  # cantools' raw line
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        assert main([*base, "--no-dbc-strict"]) == 4  # ShaftSpeed's frames decode as ShaftTorque: no n
+    (warning,) = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
+    assert "0x101" in warning
+    assert "ShaftSpeed and ShaftTorque" in warning

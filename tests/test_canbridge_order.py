@@ -58,3 +58,19 @@ def test_a_block_ordered_log_loses_no_frame(bearing_fmu, tmp_path, clean, clean_
     n = min(r.t.size, clean_result.t.size)
     np.testing.assert_allclose(r.outputs["lambda_max"][:n], clean_result.outputs["lambda_max"][:n],
                                rtol=1e-6, atol=1e-9)
+
+
+def test_the_text_report_says_the_log_was_reordered(bearing_fmu, tmp_path, capsys, clean):
+    """``reordered`` was in summary.json only; the printed report says it too."""
+    from wlbfmu.cli import main
+
+    from .can_helpers import cli_args
+
+    path = write_log(tmp_path / "blocks.asc", sorted(clean, key=lambda m: m.arbitration_id))
+    assert main(cli_args(path, bearing_fmu)) == 0
+    out = capsys.readouterr().out
+    (line,) = [x for x in out.splitlines() if "reordered" in x]
+    assert "sorted by timestamp" in line
+    in_order = write_log(tmp_path / "in_order.asc", clean)
+    assert main(cli_args(in_order, bearing_fmu)) == 0
+    assert "reordered" not in capsys.readouterr().out

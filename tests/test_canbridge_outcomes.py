@@ -174,3 +174,127 @@ def test_a_text_log_cut_mid_line_is_not_called_truncated(bearing_fmu, tmp_path, 
     assert r.read_error is not None
     assert r.counts["decoded"] > 0
     assert np.isfinite(r.outputs["lambda_max"]).all()
+
+
+# --- nothing evaluated, a broken FMU file, a long silence ------------------------------------------
+
+
+@pytest.mark.parametrize("kind", ["two frames", "one timestamp"])
+def test_a_log_shorter_than_one_step_has_nothing_watched_and_exits_4(bearing_fmu, tmp_path, capsys, db, kind):
+    """Zero FMU steps is no evidence of stability: not "watched fully", exit 4, a reason."""
+    if kind == "two frames":  # both inputs 0.1 ms apart, then the log ends
+        frames = good(db, 0.0)
+    else:  # 150 frames, every one at t = 0
+        frames = [msg(0.0, f.arbitration_id, f.data) for f in steady(db, 1.5)]
+    path = write_log(tmp_path / "short.asc", frames)
+    r = replay_log(path, DBC, bearing_fmu, MAPS)
+    assert r.t.size == 0
+    assert r.watched_fully is False
+    (iv,) = r.not_watched
+    assert iv["reason"] == "no_step"
+    assert "nothing was evaluated" in iv["detail"]
+    assert main(cli_args(path, bearing_fmu, "--json")) == EXIT_NOT_WATCHED
+    d = json.loads(capsys.readouterr().out)
+    assert d["watched_fully"] is False
+    assert d["watched_steps"] == 0
+    assert [iv["reason"] for iv in d["not_watched"]] == ["no_step"]
+    assert main(cli_args(path, bearing_fmu)) == EXIT_NOT_WATCHED
+    verdict = capsys.readouterr().out.strip().splitlines()[-1]
+    assert "NOTHING was watched" in verdict
+    assert "stable" not in verdict
+
+
+def test_a_run_with_no_step_watched_says_nothing_was_watched(bearing_fmu, tmp_path, capsys, db):
+    """Every step refused (negative speed): the verdict must not read "stable wherever watched"."""
+    path = write_log(tmp_path / "neg.asc", steady(db, 1.0))
+    args = ["replay", str(path), "--dbc", str(DBC), "--fmu", str(bearing_fmu), "--map",
+            "W=BearingLoad.LoadCmd", "--map", "n=ShaftSpeed.Speed*-1"]
+    assert main(args) == EXIT_NOT_WATCHED
+    verdict = capsys.readouterr().out.strip().splitlines()[-1]
+    assert verdict == f"  verdict: NOTHING was watched: no verdict (exit {EXIT_NOT_WATCHED})"
+    assert main(cli_args(path, bearing_fmu)) == 0  # the same log, watched: the usual verdict
+    assert "stable wherever watched (the whole log was watched)" in capsys.readouterr().out
+
+
+def _without_table(src, dst, cut: bool):
+    """A copy of the FMU ``src`` whose operating table is cut in half (``cut``) or left out."""
+    import zipfile
+
+    member = "resources/wlbfmu_table.npz"  # where `wlbfmu build` puts it (the runner reads it there)
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        assert member in zin.namelist()  # the premise
+        for info in zin.infolist():
+            data = zin.read(info.filename)
+            if info.filename == member:
+                if not cut:
+                    continue
+                data = data[: len(data) // 2]
+            zout.writestr(info, data)
+    return dst
+
+
+@pytest.mark.parametrize("cut", [True, False], ids=["truncated", "missing"])
+def test_an_fmu_with_a_bad_table_is_an_input_error_before_any_work(bearing_fmu, tmp_path, capsys, db,
+                                                                   monkeypatch, cut):
+    """A truncated table gave a BadZipFile traceback (exit 1); a missing one let the FMU refuse
+    every step (exit 4). Both are a bad FMU file: one line, exit 2, before the FMU is loaded."""
+    import wlbfmu.canbridge.api as api
+
+    fmu = _without_table(bearing_fmu, tmp_path / "bad.fmu", cut)
+    log = write_log(tmp_path / "clean.asc", steady(db, 0.5))
+
+    def never(*_a, **_k):
+        raise AssertionError("the FMU was loaded")
+
+    monkeypatch.setattr(api, "FmuRunner", never)
+    assert main(cli_args(log, fmu)) == 2
+    line = _one_line_error(capsys)
+    assert "--fmu" in line
+    assert "bad.fmu" in line
+    assert "wlbfmu_table.npz" in line
+    assert ("BadZipFile" in line) if cut else ("has none" in line)
+    with pytest.raises(InputError) as err:
+        replay_log(log, DBC, fmu, MAPS)
+    assert err.value.name == "fmu"
+
+
+def test_a_long_silence_is_one_not_watched_step(bearing_fmu, db):
+    """2 s of frames, then two frames 10⁵ s later: the silence was stepped at 0.02 s (5·10⁶
+    steps). Past input_timeout it is now one FMU step, reported not watched to its end."""
+    s = ReplaySettings()
+    frames = [*steady(db, 2.0), *good(db, 1e5)]
+    r = replay_log(frames, DBC, bearing_fmu, MAPS, settings=s)
+    # the frames' 2 s and the silence's first input_timeout (still watched) at 0.02 s, then one
+    # step for the rest of the silence and one for the last frame's
+    assert r.t.size <= round((2.0 + s.input_timeout) / s.step) + 3
+    (iv,) = r.not_watched
+    assert iv["reason"] == "missing_input"
+    last = 1.98 + 1e-4  # BearingLoad's last frame before the silence
+    assert iv["start"] == pytest.approx(last + s.input_timeout, abs=ONE_STEP)
+    assert iv["end"] == pytest.approx(1e5, abs=ONE_STEP)
+    assert r.t[-1] == pytest.approx(1e5, abs=ONE_STEP)
+    assert r.watched[r.t < 2.0].all()
+    assert not r.watched[r.t > last + s.input_timeout + ONE_STEP].any()
+    assert len(r.gaps) == 1
+    assert np.isfinite(r.outputs["lambda_max"]).all()
+
+
+def test_one_long_fmu_step_equals_the_short_steps_it_replaces(bearing_fmu):
+    """The premise of the silence's single step: on held inputs the FMU's step is exact at any
+    length, so 150 steps of 0.02 s and one of 3 s end in the same state."""
+    from wlbfmu.canbridge.api import DEFAULT_PARAMS
+    from wlbfmu.fmu.runner import FmuRunner, output_index
+
+    h, m = ReplaySettings().step, 150
+    motion = [output_index(n) for n in ("xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta")]
+    with FmuRunner(bearing_fmu, DEFAULT_PARAMS) as a, FmuRunner(bearing_fmu, DEFAULT_PARAMS) as b:
+        for k in range(10):  # the same start: 10 steps
+            a.step(k * h, h, 5000.0, 100.0)
+            b.step(k * h, h, 5000.0, 100.0)
+        for k in range(10, 10 + m):
+            short = a.step(k * h, h, 5000.0, 100.0)
+        long = b.step(10 * h, m * h, 5000.0, 100.0)
+    x_short = np.array([short[i] for i in motion])
+    x_long = np.array([long[i] for i in motion])
+    assert np.abs(x_short).max() > 0  # the excitation drives it: a real comparison
+    np.testing.assert_allclose(x_long, x_short, rtol=1e-6, atol=1e-9 * np.abs(x_short).max())

@@ -11,6 +11,7 @@ from ..errors import InputError, MappingError
 from ..fmu.runner import FmuRunner
 from .decode import SKIP_REASONS, FrameDecoder
 from .mapping import DEFAULT_MAPS, parse_map, resolve_maps
+from .params import parse_params
 from .publish import result_message
 from .replay import BLOCK_RUN, Replayer, ReplaySettings, replay_frames
 from .result import ReplayResult
@@ -18,7 +19,8 @@ from .source import LogSource
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["DEFAULT_PARAMS", "load_dbc", "monitor_bus", "open_bus", "parse_bus", "prepare", "replay_log"]
+__all__ = ["DEFAULT_PARAMS", "TABLE_MEMBER", "check_fmu_table", "fmu_params", "load_dbc", "monitor_bus",
+           "open_bus", "parse_bus", "prepare", "replay_log", "shared_frame_ids"]
 
 #: FMU parameters the bridge sets unless given: hold the operating point while W and n stay within
 #: 2 % of where it was computed. Rig sensor noise (±0.3 r/min at 20 r/min is 1.5 %) would
@@ -43,10 +45,20 @@ def load_dbc(path: str | Path, strict: bool = True):
     path = Path(path)
     if not path.is_file():
         raise InputError("dbc", str(path), "an existing DBC file")
+    # cantools logs its own "Overwriting message ..." warning for a frame ID used twice; the
+    # check below says it in the bridge's words (or refuses the file), so its line is dropped
+    quiet = _NoOverwriting()
+    log = logging.getLogger("cantools.database.can.database")
+    log.addFilter(quiet)
     try:
-        return cantools.database.load_file(str(path), database_format="dbc", strict=strict)
+        db = cantools.database.load_file(str(path), database_format="dbc", strict=strict)
     except Exception as exc:  # noqa: BLE001 - cantools raises several parse error types
         why = " ".join(str(exc).split())
+    else:
+        _check_frame_ids(db, path, strict)
+        return db
+    finally:
+        log.removeFilter(quiet)
     if strict:
         try:
             cantools.database.load_file(str(path), database_format="dbc", strict=False)
@@ -56,6 +68,88 @@ def load_dbc(path: str | Path, strict: bool = True):
             raise InputError("dbc", str(path), f"a DBC that passes cantools' strict checks ({why}); "
                              "dbc_strict=False loads it without them")
     raise InputError("dbc", str(path), f"a valid DBC ({why})")
+
+
+class _NoOverwriting(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not record.getMessage().startswith("Overwriting message")
+
+
+def shared_frame_ids(db) -> list[tuple[int, bool, list[str]]]:
+    """Frame IDs that more than one message of ``db`` has: ``(id, extended, [names])``.
+
+    The ID is masked as cantools and :class:`~wlbfmu.canbridge.decode.FrameDecoder` look it up
+    (``frame_id_mask``); a standard and an extended message of one number do not share it.
+    """
+    mask = getattr(db, "_frame_id_mask", None) or 0xFFFFFFFF
+    by_id: dict[tuple[int, bool], list[str]] = {}
+    for m in db.messages:
+        by_id.setdefault((m.frame_id & mask, bool(m.is_extended_frame)), []).append(m.name)
+    return [(fid, ext, names) for (fid, ext), names in by_id.items() if len(names) > 1]
+
+
+def _check_frame_ids(db, path: Path, strict: bool) -> None:
+    """A frame ID that two messages share: an error (strict), else a warning naming both.
+
+    The frames of that ID can only decode as one of them (cantools and the decoder take the
+    last one defined): if the other is mapped, its values never reach the FMU.
+    """
+    shared = shared_frame_ids(db)
+    if not shared:
+        return
+    what = "; ".join(f"0x{fid:X} ({'29' if ext else '11'}-bit) is {' and '.join(names)}"
+                     for fid, ext, names in shared)
+    if strict:
+        raise InputError("dbc", str(path), f"a DBC in which every frame ID names one message ({what}); "
+                         "dbc_strict=False loads it, and each shared ID's frames decode as its last message")
+    for fid, _ext, names in shared:
+        logger.warning("%s: frame ID 0x%X is defined by %s: its frames decode as %s only", path.name, fid,
+                       " and ".join(names), names[-1])
+
+
+#: The operating table inside a bearing FMU (``wlbfmu build`` writes it, the FMU reads it at
+#: instantiation).
+TABLE_MEMBER = "resources/wlbfmu_table.npz"
+
+
+def check_fmu_table(fmu: str | Path) -> None:
+    """Refuse, before any work, a bearing FMU whose operating table is missing or unreadable.
+
+    Such a file is a bad input (exit 2), like an FMU that is not a wlbfmu bearing FMU at all,
+    not a run that failed: without the table the FMU instantiates and then refuses every step
+    (the run ended with nothing watched), and a truncated table stopped the runner with a
+    traceback. A file that is not an FMU archive is left to :class:`~wlbfmu.fmu.runner.FmuRunner`,
+    which says what is wrong with it.
+
+    Raises
+    ------
+    InputError
+        ``fmu``: the table is missing, or is not a readable NumPy archive with its ``meta``.
+    """
+    import io
+    import json
+    import zipfile
+
+    import numpy as np
+
+    path = Path(fmu)
+    if not (path.is_file() and zipfile.is_zipfile(path)):
+        return
+    expected = f"a bearing FMU from `wlbfmu build` with a readable operating table {TABLE_MEMBER}"
+    try:
+        with zipfile.ZipFile(path) as z:
+            data = z.read(TABLE_MEMBER)
+    except KeyError:
+        raise InputError("fmu", str(path), f"{expected} (this one has none)") from None
+    except (zipfile.BadZipFile, OSError, EOFError, ValueError) as exc:  # a bad CRC, a cut member
+        raise InputError("fmu", str(path), f"{expected} ({type(exc).__name__}: {exc})") from None
+    try:
+        with np.load(io.BytesIO(data), allow_pickle=False) as table:
+            for name in table.files:  # every array: a damaged one fails only when it is read
+                table[name]
+            json.loads(str(table["meta"]))
+    except Exception as exc:  # noqa: BLE001 - zip, zlib, NumPy format, JSON and key errors alike
+        raise InputError("fmu", str(path), f"{expected} ({type(exc).__name__}: {exc})") from None
 
 
 def parse_bus(text: str) -> tuple[str, str]:
@@ -106,9 +200,16 @@ class _NotShutDown(logging.Filter):
         return "not properly shut down" not in record.getMessage()
 
 
+def fmu_params(params: dict | None) -> dict:
+    """:data:`DEFAULT_PARAMS` updated with ``params``, each typed and inside its declared range
+    (:func:`~wlbfmu.canbridge.params.parse_params`; an :class:`~wlbfmu.errors.InputError` else)."""
+    return parse_params({**DEFAULT_PARAMS, **(params or {})})
+
+
 def prepare(dbc, maps: Sequence[str] | None, fmu: str | Path, params: dict | None,
             publish: bool, dbc_strict: bool = True) -> tuple[FmuRunner, FrameDecoder, object]:
-    """Load and check everything before any frame is read (mapping errors come first)."""
+    """Load and check everything before any frame is read (mapping errors come first, then the
+    FMU parameters, then the FMU's table, before the FMU is loaded)."""
     db = load_dbc(dbc, dbc_strict) if not hasattr(dbc, "messages") else dbc
     parsed = [parse_map(m) for m in (maps or DEFAULT_MAPS)]
     inputs = {m.input for m in parsed}
@@ -118,7 +219,9 @@ def prepare(dbc, maps: Sequence[str] | None, fmu: str | Path, params: dict | Non
     result = result_message(db) if publish else None
     for sm in parsed:  # message/signal names, before the FMU is even loaded
         resolve_maps([sm], db, area=1.0)
-    runner = FmuRunner(fmu, {**DEFAULT_PARAMS, **(params or {})})
+    typed = fmu_params(params)
+    check_fmu_table(fmu)
+    runner = FmuRunner(fmu, typed)
     try:
         decoder = FrameDecoder(db, resolve_maps(parsed, db, runner.area))
     except MappingError:
@@ -165,7 +268,7 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
         replay_frames(source, rep, progress, pace, status, status_every)
         if rep.block_ordered:  # written by blocks: again from the start, in timestamp order
             runner.close()
-            runner = FmuRunner(fmu, {**DEFAULT_PARAMS, **(params or {})})
+            runner = FmuRunner(fmu, fmu_params(params))
             frames = sorted(source, key=lambda m: m.timestamp)  # stable: the log's order at equal times
             rep = Replayer(decoder, runner, settings, send, result)
             rep.reordered = (f"{BLOCK_RUN} or more frames in a row went back in time (a log written by "

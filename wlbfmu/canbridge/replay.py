@@ -4,7 +4,8 @@ The time base is the log's (or bus's) own: t = timestamp − timestamp of the fi
 FMU starts once every mapped input has a value and is stepped at a fixed communication step,
 with each input held at its latest value (zero-order hold); a frame's value acts from the next
 step boundary. A silence longer than ``gap`` is recorded (the FMU steps through it on the held
-values, and the inputs go missing after ``input_timeout``).
+values, and the inputs go missing after ``input_timeout``; from there to the silence's end, it is
+one FMU step: :meth:`Replayer._silence`).
 
 **Frame order.** A frame whose timestamp jumps back is skipped (``time_reversal``). A frame that
 jumps forward by more than ``gap`` is held until the next frame: if that one comes back to
@@ -17,8 +18,10 @@ reads it into memory, sorts it by timestamp (stable) and replays it from the sta
 **Watched or not.** A step is *watched* when the FMU took it, every input had a value younger
 than ``input_timeout`` and the inputs were inside the FMU's table. Every other step belongs to a
 *not-watched* interval with its reason (:data:`NOT_WATCHED_REASONS`), and so does the start of
-the log before every input has a value (when longer than ``input_timeout``). Unstable intervals
-are found on watched steps only: a held or clamped output is no verdict.
+the log before every input has a value (when longer than ``input_timeout``). A log that ends
+before the first step does (it spans less than one ``step`` once every input has a value) has
+nothing watched: a ``no_step`` interval says so. Unstable intervals are found on watched steps
+only: a held or clamped output is no verdict.
 """
 
 from __future__ import annotations
@@ -210,26 +213,56 @@ class Replayer:
 
     # -- stepping -------------------------------------------------------------------------------
     def advance_to(self, t: float) -> None:
-        """Step the FMU through every step that ends at or before log time ``t``."""
+        """Step the FMU through every step that ends at or before log time ``t``.
+
+        No input changes before ``t`` (the caller is about to apply the frame at ``t``), so once
+        every input is older than ``input_timeout`` the rest of the way to ``t`` is a silence
+        whose steps would all be not watched (``missing_input``): it is taken as one FMU step
+        (see :meth:`_silence`).
+        """
         if self.sim_start is None:
             return
         h = self.s.step
         while self.sim_start + (self.k + 1) * h <= t + 1e-12:
-            self._step()
+            self._step(self._silence(t))
 
-    def _step(self) -> None:
+    def _silence(self, t: float) -> int:
+        """Steps to take as one: all those left up to ``t`` when every input is already stale
+        at the end of the next step, else 1.
+
+        A long bus silence was stepped at ``step`` all through (10⁵ s took 5·10⁶ FMU steps). The
+        FMU's step is exact for any length on held inputs (exact discretisation, whole
+        excitation periods in closed form), so one long step leaves its state where the short
+        ones would have; the results then have one not-watched row for the silence, not one per
+        step. One input stale while another still arrives is no silence: its steps are taken one
+        by one, at the frames of the other.
+        """
+        h = self.s.step
+        end = self.sim_start + (self.k + 1) * h
+        if not all(end - self._seen[i] > self.s.input_timeout for i in self.inputs):
+            return 1
+        last = math.floor((t + 1e-12 - self.sim_start) / h)  # the last step boundary at or before t
+        while self.sim_start + last * h > t + 1e-12:  # round-off of the division, either way
+            last -= 1
+        while self.sim_start + (last + 1) * h <= t + 1e-12:
+            last += 1
+        return max(1, last - self.k)
+
+    def _step(self, m: int = 1) -> None:
+        """One FMU step over ``m`` communication steps (m > 1: a silence, see :meth:`_silence`)."""
         h = self.s.step
         t_fmu = self.k * h
         load, speed = self.held.get("W", math.nan), self.held.get("n", math.nan)
-        out = self.runner.step(t_fmu, h, load, speed)
-        self.k += 1
+        out = self.runner.step(t_fmu, m * h, load, speed)
+        self.k += m
         t_end = self.sim_start + self.k * h
+        span = m * h  # this step's length
         if out is None:
             self.counts["fmu_refused"] += 1
             msg = self.runner.last_message()
             if not self._messages or self._messages[-1] != msg:
                 self._messages.append(f"t = {t_end:.3f} s: {msg}")
-            self._not_watched(t_end - h, t_end, "fmu_refused", msg)
+            self._not_watched(t_end - span, t_end, "fmu_refused", msg)
             if self._last_out is None:
                 return
             out = self._last_out
@@ -237,11 +270,11 @@ class Replayer:
         else:
             stale = [i for i in self.inputs if t_end - self._seen[i] > self.s.input_timeout]
             if stale:
-                self._not_watched(t_end - h, t_end, "missing_input",
+                self._not_watched(t_end - span, t_end, "missing_input",
                                   f"no value of {', '.join(stale)} for more than {self.s.input_timeout:g} s")
                 watched = False
             elif out[_OUT_OF_RANGE]:  # out_of_range: the FMU clamped the inputs to its table
-                self._not_watched(t_end - h, t_end, "out_of_table",
+                self._not_watched(t_end - span, t_end, "out_of_table",
                                   f"W = {load:.6g} N, n = {speed:.6g} rpm outside the FMU's table")
                 watched = False
             else:
@@ -317,10 +350,16 @@ class Replayer:
         if missing:  # the FMU never started
             nw = [{"start": 0.0, "end": last_t, "reason": "missing_input",
                    "detail": f"no value of {', '.join(missing)} in the whole log"}]
-        elif self.sim_start > self.s.input_timeout:
-            late = ", ".join(i for i in self.inputs if self._first[i] > self.s.input_timeout)
-            nw.insert(0, {"start": 0.0, "end": self.sim_start, "reason": "missing_input",
-                          "detail": f"no value of {late} yet"})
+        else:
+            if self.sim_start > self.s.input_timeout:
+                late = ", ".join(i for i in self.inputs if self._first[i] > self.s.input_timeout)
+                nw.insert(0, {"start": 0.0, "end": self.sim_start, "reason": "missing_input",
+                              "detail": f"no value of {late} yet"})
+            if self.k == 0:  # every input came, but the log ended before the first step did
+                nw.append({"start": self.sim_start, "end": last_t, "reason": "no_step",
+                           "detail": f"the log ends {last_t - self.sim_start:.6g} s after every input has a "
+                                     f"value, before the first FMU step ({self.s.step:g} s) ends: nothing "
+                                     "was evaluated"})
         return ReplayResult(t, np.array(self._load), np.array(self._speed), outputs, self.counts,
                             intervals(t, (outputs["lambda_max"] > 0) & watched, self.s.step), self.alarms,
                             self.gaps, self.t0 or 0.0, truncated, self.published, list(self._messages),

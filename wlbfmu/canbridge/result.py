@@ -21,6 +21,7 @@ NOT_WATCHED_REASONS = (
     "missing_input",  # an input had no value, or none younger than input_timeout
     "fmu_refused",  # the FMU refused the step (its log message is the detail)
     "out_of_table",  # the inputs were outside the FMU's table (it clamped them)
+    "no_step",  # the log ended before the first FMU step did: nothing was evaluated
 )
 
 
@@ -84,8 +85,10 @@ class ReplayResult:
 
     @property
     def watched_fully(self) -> bool:
-        """Every part of the log was watched and the whole file was read."""
-        return not self.not_watched and self.truncated is None and self.read_error is None
+        """Every part of the log was watched and the whole file was read: at least one step was
+        watched (a log of no duration has nothing not watched, and nothing watched either)."""
+        return (not self.not_watched and self.truncated is None and self.read_error is None
+                and bool(np.any(self.watched)))
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (log time in s)."""
@@ -98,6 +101,7 @@ class ReplayResult:
             "frames": {"read": c["read"], "decoded": c["decoded"], **{r: c[r] for r in SKIP_REASONS}},
             **{r: c[r] for r in SKIP_REASONS},
             "steps": int(self.t.size),
+            "watched_steps": int(np.sum(self.watched)),
             "fmu_refused": c["fmu_refused"],
             "out_of_range_steps": int(np.sum(self.outputs.get("out_of_range", np.zeros(0, bool)))),
             "saturated_steps": int(np.sum(self.outputs.get("saturated", np.zeros(0, bool)))),

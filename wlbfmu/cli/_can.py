@@ -2,9 +2,10 @@
 
 Exit status of a replay or monitor run (:data:`EXIT_STATUS_TEXT`, also in ``--help``): 0 every
 part of the log was watched (the verdict, stable or not, is in the report); 2 input error (an
-unreadable, empty or foreign log, a bad DBC, mapping or bus); 3 the FMU failed; 4 the run
-finished but part of the log was not watched (the intervals and their reasons are in the
-report), or the log could not be read to its end.
+unreadable, empty or foreign log, a bad DBC, mapping, ``--param``, FMU file or bus); 3 the FMU
+failed; 4 the run finished but part of the log was not watched (the intervals and their reasons
+are in the report; a log too short for one FMU step has nothing watched), or the log could not
+be read to its end.
 """
 
 from __future__ import annotations
@@ -20,9 +21,10 @@ DEFAULT_FMU = "fmus/build/WlbfmuBearing.fmu"
 #: A run that finished with intervals not watched (or a log not read to its end).
 EXIT_NOT_WATCHED = 4
 EXIT_STATUS_TEXT = ("exit status: 0 the whole log was watched (stable or not: see the report); 2 input "
-                    "error (unreadable, empty or foreign log, DBC, --map, bus); 3 the FMU failed; 4 part "
-                    "of the log was not watched (FMU refused, input missing, outside the FMU's table) "
-                    "or the log could not be read to its end")
+                    "error (unreadable, empty or foreign log, DBC, --map, --param, FMU file, bus); 3 the "
+                    "FMU failed; 4 part of the log was not watched (FMU refused, input missing, outside "
+                    "the FMU's table, log shorter than one FMU step) or the log could not be read to its "
+                    "end")
 #: Library parameter names -> the options that set them (library errors name the parameter).
 FLAGS = {"log": "LOG", "dbc": "--dbc", "fmu": "--fmu", "maps": "--map", "params": "--param",
          "publish": "--publish", "bus": "--interface/--channel", "settings.step": "--step",
@@ -124,8 +126,13 @@ def settings(args: argparse.Namespace):
 
 
 def flagged(exc):
-    """The same error naming the command-line option instead of the library parameter."""
-    return as_options(exc, FLAGS, {"dbc_strict=False": "--no-dbc-strict"})
+    """The same error naming the command-line option instead of the library parameter
+    (``params.mu_c`` is ``--param mu_c``)."""
+    name = getattr(exc, "name", None)
+    flags = FLAGS
+    if isinstance(name, str) and name.startswith("params."):
+        flags = {**FLAGS, name: "--param " + name.removeprefix("params.")}
+    return as_options(exc, flags, {"dbc_strict=False": "--no-dbc-strict"})
 
 
 def report(result, args: argparse.Namespace, source: str) -> int:
@@ -157,6 +164,8 @@ def report(result, args: argparse.Namespace, source: str) -> int:
         print(f"  the log ended early: {s['truncated']} (every frame before it was used)")
     if s["read_error"]:
         print(f"  the log could not be read past frame {f['read']}: {s['read_error']} (the rest is unknown)")
+    if s["reordered"]:
+        print(f"  reordered: {s['reordered']}")
     if s["lambda_max_range"]:
         lo, hi = s["lambda_max_range"]
         print(f"  lambda_max {lo:.4g} to {hi:.4g} 1/s")
@@ -190,6 +199,8 @@ def report(result, args: argparse.Namespace, source: str) -> int:
 
 
 def _verdict(s: dict, status: int) -> str:
+    if not s["watched_steps"]:  # "stable wherever watched" would be true of nothing
+        return f"NOTHING was watched: no verdict (exit {status})"
     iv = s["unstable_intervals"]
     risk = f"friction-noise risk in {len(iv)} interval(s)" if iv else "stable wherever watched"
     if status == 0:
