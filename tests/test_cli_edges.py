@@ -174,3 +174,12 @@ def test_eig_coefficients_out_of_range(k, attitude: float, named: str, tmp_path:
     path.write_text(json.dumps({"k": k, "b": [[1e5, 0], [0, 1e5]], "k_c": 1e8, "attitude_deg": attitude}))
     assert main(["eig", "--coeffs", str(path)]) == EXIT_INPUT
     _one_line_error(capsys.readouterr().err, named)
+
+
+def test_replay_out_below_a_file_is_refused_before_the_replay(tmp_path: Path, capsys) -> None:
+    blocker = tmp_path / "afile"
+    blocker.write_text("")
+    root = Path(__file__).resolve().parents[1] / "examples" / "rig"
+    assert main(["replay", str(root / "rig_log.blf"), "--dbc", str(root / "rig.dbc"),
+                 "--fmu", str(tmp_path / "none.fmu"), "--out", str(blocker), "--quiet"]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "--out")

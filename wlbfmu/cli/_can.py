@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 from typing import Any
 
-from ._common import as_options, print_json
+from ._common import as_options, output_folder, print_json
 
 DEFAULT_FMU = "fmus/build/WlbfmuBearing.fmu"
 #: A run that finished with intervals not watched (or a log not read to its end).
@@ -141,8 +140,7 @@ def report(result, args: argparse.Namespace, source: str) -> int:
 
     extra: dict[str, Any] = {"source": source}
     if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+        out = output_folder(args.out)
         extra["csv"] = str(write_csv(result, out / "replay.csv"))
         if args.mf4:
             extra["mf4"] = str(write_mf4(result, out / "replay.mf4"))

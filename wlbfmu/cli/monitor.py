@@ -29,6 +29,10 @@ def run(args: argparse.Namespace) -> int:
     import contextlib
 
     import_can(mf4=False)  # a live bus: no MF4 log to read
+    if getattr(args, "out", None):
+        from ._common import output_folder
+
+        output_folder(args.out)  # before the session: a folder it cannot write loses no watch
     from wlbfmu.canbridge.api import monitor_bus, open_bus, parse_bus
     from wlbfmu.errors import InputError
 

@@ -27,11 +27,13 @@ def run(args: argparse.Namespace) -> int:
     from wlbfmu.canbridge.api import open_bus, parse_bus, replay_log
     from wlbfmu.errors import InputError
 
-    from ._common import progress_ticker
+    from ._common import output_folder, progress_ticker
 
     if args.realtime and not args.speed_factor > 0:
         raise InputError("--speed-factor", args.speed_factor, "a number > 0")
     import_can(mf4=str(args.log).lower().endswith(".mf4"))
+    if args.out:
+        output_folder(args.out)  # before the replay: a folder it cannot write loses no run
     try:
         bus = open_bus(*parse_bus(args.publish), name="publish") if args.publish else None
         try:
