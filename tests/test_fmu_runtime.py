@@ -44,6 +44,21 @@ def test_system_matrices_and_eigen_match_the_solver(coupling):
                                    forcing_direction(KC_T3, phi, mu, coupling))
 
 
+def test_eigen_at_rest_matches_the_solver():
+    """No film (k = b = 0) and φ at the balance's rounding: both give the free coordinate's exact
+    double zero, not the dense solver's ±√(rounding)."""
+    dyn = Dynamics()
+    zero = np.zeros((2, 2))
+    ref = system_matrices(zero, zero, 5e9, 2e-16, dyn, 0.2)
+    got = rt.system_matrices(zero, zero, 5e9, 2e-16, dyn.journal_mass, dyn.bush_mass,
+                             dyn.support_stiffness, dyn.damping_ratio, 0.2, dyn.bush_coupling)
+    tau, lam, _freq = rt.eigen(*got)
+    m = modes(*ref)
+    assert lam == 0.0
+    assert m.lambda_max == 0.0
+    np.testing.assert_allclose(tau, m.eigenvalues, rtol=1e-9)
+
+
 @pytest.mark.parametrize("scale", [1e-3, 1.0, 10.0, 30.0])
 def test_expm_matches_scipy(scale):
     rng = np.random.default_rng(7)

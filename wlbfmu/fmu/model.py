@@ -57,12 +57,28 @@ def forcing(kc, phi, mu, coupling="eq31"):
     return -kc * contact_block(coupling, math.cos(phi), math.sin(phi), mu)[:, 0]
 
 
+#: A K or C column below this times the matrix's largest entry is rounding (as
+#: ``solver.stability.FREE_RTOL``).
+FREE_RTOL = 64.0 * np.finfo(float).eps
+
+
 def eigen(M, C, K):
-    """(eigenvalues sorted by −Re then −Im, λ_max [1/s], frequency of the least-stable mode [Hz])."""
+    """(eigenvalues sorted by −Re then −Im, λ_max [1/s], frequency of the least-stable mode [Hz]).
+
+    M is diagonal. A free coordinate (its K and C columns zero to rounding: the bearing at rest,
+    along the bore) gives an exact double zero, as in ``solver.stability._eigenvalues``.
+    """
     n = M.shape[0]
-    Minv = np.diag(1.0 / np.diag(M))
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
-    tau = np.linalg.eigvals(A)
+    free = [j for j in range(n)
+            if all(np.all(np.abs(a[:, j]) <= FREE_RTOL * np.abs(a).max()) for a in (K, C))]
+    keep = [j for j in range(n) if j not in free]
+    tau = np.zeros(2 * len(free), dtype=complex)
+    if keep:
+        m = len(keep)
+        Minv = np.diag(1.0 / np.diag(M)[keep])
+        Kk, Ck = K[np.ix_(keep, keep)], C[np.ix_(keep, keep)]
+        A = np.block([[np.zeros((m, m)), np.eye(m)], [-Minv @ Kk, -Minv @ Ck]])
+        tau = np.concatenate([np.linalg.eigvals(A), tau])
     tau = tau[np.lexsort((-tau.imag, -tau.real))]
     return tau, float(tau.real[0]), abs(float(tau.imag[0])) / (2 * math.pi)
 
