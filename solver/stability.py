@@ -163,8 +163,13 @@ def _eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     # forces driving them) do not feed back.
     Mk, Ck, Kk = (a[np.ix_(keep, keep)] for a in (M, C, K))
     m = len(keep)
-    Minv = np.linalg.inv(Mk)
-    A = np.block([[np.zeros((m, m)), np.eye(m)], [-Minv @ Kk, -Minv @ Ck]])
+    with np.errstate(over="ignore", invalid="ignore"):
+        Minv = np.linalg.inv(Mk)
+        A = np.block([[np.zeros((m, m)), np.eye(m)], [-Minv @ Kk, -Minv @ Ck]])
+    if not np.isfinite(A).all():  # a mass of 1e-300 kg: M⁻¹K overflows, and eigvals would raise
+        raise InputError("M/C/K", f"masses {np.diag(Mk).tolist()} kg",
+                         "masses (dynamics.journal_mass, dynamics.bush_mass) for which M⁻¹K "
+                         "and M⁻¹C are finite")
     return np.concatenate([np.linalg.eigvals(A), zeros])
 
 

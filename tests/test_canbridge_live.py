@@ -17,6 +17,10 @@ from wlbfmu.canbridge.api import monitor_bus
 
 from .can_helpers import DBC, MAPS, ROOT
 
+#: Every udp_multicast group shares its port: the tests of this module run one after another in
+#: one worker when the suite runs in parallel (pytest-xdist, ``--dist loadgroup``).
+pytestmark = pytest.mark.xdist_group("udp_multicast")
+
 #: Groups and a port of their own, so other runs on this machine (default port 43113) stay apart.
 GROUP_IN, GROUP_OUT, PORT = "239.74.163.21", "239.74.163.22", 43213
 FRAMES = 150  # per message, at 100 Hz: 1.5 s of rig data

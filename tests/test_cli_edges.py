@@ -183,3 +183,9 @@ def test_replay_out_below_a_file_is_refused_before_the_replay(tmp_path: Path, ca
     assert main(["replay", str(root / "rig_log.blf"), "--dbc", str(root / "rig.dbc"),
                  "--fmu", str(tmp_path / "none.fmu"), "--out", str(blocker), "--quiet"]) == EXIT_INPUT
     _one_line_error(capsys.readouterr().err, "--out")
+
+
+def test_mass_so_small_that_the_eigen_problem_overflows(capsys) -> None:
+    """1e-300 kg is inside the key's range, and M⁻¹K overflowed into a LinAlgError traceback."""
+    assert main(["point", *COARSE, "--set", "dynamics.bush_mass=1e-300"]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "dynamics.bush_mass")

@@ -78,7 +78,10 @@ def eigen(M, C, K):
         Minv = np.diag(1.0 / np.diag(M)[keep])
         Kk, Ck = K[np.ix_(keep, keep)], C[np.ix_(keep, keep)]
         A = np.block([[np.zeros((m, m)), np.eye(m)], [-Minv @ Kk, -Minv @ Ck]])
-        tau = np.concatenate([np.linalg.eigvals(A), tau])
+        # a mass of 1e-300 kg overflows M⁻¹K: eigvals would raise; NaN makes the point non-finite,
+        # and its step is refused
+        eig = np.linalg.eigvals(A) if np.isfinite(A).all() else np.full(2 * m, np.nan, dtype=complex)
+        tau = np.concatenate([eig, tau])
     tau = tau[np.lexsort((-tau.imag, -tau.real))]
     return tau, float(tau.real[0]), abs(float(tau.imag[0])) / (2 * math.pi)
 
