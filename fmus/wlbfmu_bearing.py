@@ -171,12 +171,27 @@ class WlbfmuBearing(Fmi2Slave):
             self._shown = op
         return True
 
+    def _not_computed(self, problem: str) -> None:
+        """Before the first step the outputs cannot be computed at the values set: they are still
+        those of the start values (the build's default point), which a read would take for the
+        values set. ``stable`` reads false (no verdict), and the reason is logged once. (After a
+        good step a bad value leaves the outputs of that step, which are what they say.)"""
+        self.stable = False
+        if ("outputs", problem) not in self._logged:
+            self._logged.add(("outputs", problem))
+            self.log(f"the outputs are not computed: {problem}; they keep their start values (the "
+                     "build's default point) and stable reads false until the values are valid",
+                     Fmi2Status.error)
+
     def _refresh(self) -> None:
         """Outputs at the current inputs, before a read (calculated outputs; direct feedthrough)."""
         self._dirty = False
-        if self._runtime is not None and not self._check():
+        problem = self._check() if self._runtime is not None else "no operating table"
+        if not problem:
             with np.errstate(all="ignore"):
                 self._update_outputs(self.q, hold=False)
+        elif self._mode != "step":
+            self._not_computed(problem)
 
     # -- the FMI 2.0 state machine ------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
@@ -199,8 +214,11 @@ class WlbfmuBearing(Fmi2Slave):
         self._real_setters = None
         self._ctx = None
         self._dirty = False
-        if not self._check():
+        problem = self._check()
+        if not problem:
             self._update_outputs(0.0)
+        else:
+            self._not_computed(problem)
 
     def do_step(self, current_time, step_size):
         if self._mode != "step":

@@ -242,3 +242,21 @@ def test_outputs_follow_the_inputs_in_initialisation_mode(slave):
     slave.set(W=2500.0, n=400.0)
     assert _step(slave, 0.0, 1e-3)
     assert slave.get("lambda_max") != during
+
+
+@pytest.mark.parametrize(("name", "value"), [("mu_c", -1.0), ("k_s", 0.0)])
+def test_outputs_not_computable_in_initialisation_mode_say_so(slave, name, value):
+    """A parameter outside its range set in initialisation mode: the outputs cannot be computed,
+    and are still the start values (the build's default point, stable). ``stable`` then read
+    true at inputs where the FMU, given a valid parameter, says unstable: it reads false, with an
+    fmi2Error log, and the first step is refused as before."""
+    slave.fmu.setupExperiment(startTime=0.0)
+    slave.fmu.enterInitializationMode()
+    assert slave.get("stable")  # the start values: the build's default point
+    # unstable with the passive bush row (λ_max ≈ +4 1/s) had the parameter been valid; nothing is
+    # read before the bad value, so no output has been computed at these inputs
+    slave.set(**{"W": 8000.0, "n": 50.0, "mu_c": 2.0, name: value})
+    slave.fmu.exitInitializationMode()
+    assert not slave.get("stable")
+    assert any(status == 3 and "not computed" in msg and name in msg for status, msg in slave.log)
+    assert not _step(slave, 0.0, 1e-3)
