@@ -189,3 +189,10 @@ def test_mass_so_small_that_the_eigen_problem_overflows(capsys) -> None:
     """1e-300 kg is inside the key's range, and M⁻¹K overflowed into a LinAlgError traceback."""
     assert main(["point", *COARSE, "--set", "dynamics.bush_mass=1e-300"]) == EXIT_INPUT
     _one_line_error(capsys.readouterr().err, "dynamics.bush_mass")
+
+
+def test_more_workers_than_the_machine_can_run_is_an_input_error(tmp_path: Path, capsys) -> None:
+    """--workers 100000 forked until the machine stalled."""
+    assert main(["map", *COARSE, "--x", "load:500:1000:2", "--y", "mu:0:0.4:2", "--out", str(tmp_path),
+                 "--workers", "100000"]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "cores here")

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import os
 from collections.abc import Iterator
 from concurrent.futures import Executor
 
@@ -16,6 +17,9 @@ from solver.errors import InputError
 from .errors import MissingDependencyError
 
 logger = logging.getLogger(__name__)
+
+#: Most local worker processes per core (the point solves are single-threaded and CPU-bound).
+WORKERS_PER_CORE = 4
 
 __all__ = ["executor"]
 
@@ -53,8 +57,13 @@ def executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Executo
             logger.info("running on the Dask scheduler at %s", scheduler)
             yield client.get_executor()
         return
-    if int(workers) < 1:
-        raise InputError("workers", workers, "an integer ≥ 1")
+    cores = os.cpu_count() or 1
+    most = WORKERS_PER_CORE * cores
+    if not 1 <= int(workers) <= most:
+        # 100000 forked until the machine stalled: the work is CPU-bound, and processes beyond
+        # the cores only compete for them
+        raise InputError("workers", workers, f"an integer in [1, {most}] ({WORKERS_PER_CORE} × the {cores} "
+                         "cores here; a Dask --scheduler for more machines)")
     if int(workers) == 1:
         yield None
         return
