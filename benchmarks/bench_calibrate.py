@@ -50,9 +50,11 @@ def main() -> None:
     with redirect_stdout(buf):
         status = cli(argv)
     seconds = time.perf_counter() - t0
-    if status != 0:
+    if status != 0 and not buf.getvalue().strip():
         print(f"wlbfmu calibrate exited with {status}", file=sys.stderr)
         sys.exit(status)
+    # status 3 with a summary: the fit stopped before it converged; its figures are printed
+    # (with "converged": false) and the status is kept
     d = json.loads(buf.getvalue())
     print(f"calibration to {args.targets}: {len(d['targets'])} targets, {d['point_solves']} point solves")
     print(f"  cost {d['cost_before']:.4g} -> {d['cost_after']:.4g}; "
@@ -65,6 +67,8 @@ def main() -> None:
                       "met_after": d["met_after"], "targets": len(d["targets"]),
                       "converged": d["converged"], "point_solves": d["point_solves"],
                       "workers": args.workers, "parameters": d["parameters"]}))
+    if status:
+        sys.exit(status)
 
 
 if __name__ == "__main__":

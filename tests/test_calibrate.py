@@ -225,8 +225,9 @@ def test_cli_quick_file_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture
     out_dir = tmp_path / "cal"
     status, out, err = _run(["calibrate", str(QUICK), "--out", str(out_dir), "--max-nfev", "3", "--json"],
                             capsys)
-    assert status == 0, err
     d = json.loads(out)
+    # a fit stopped by --max-nfev before it converged is a failed run, its files written
+    assert status == (0 if d["converged"] else 3), err
     for key in ("parameters", "targets", "cost_before", "cost_after", "config", "converged"):
         assert key in d
     for t in d["targets"]:
@@ -251,8 +252,8 @@ def test_non_converging_target_is_reported_not_fatal(tmp_path: Path,
     path = _write(tmp_path, text)
     status, out, err = _run(["calibrate", str(path), "--free", "surface.asperity_density=1e9:5e9",
                              "--out", str(tmp_path / "o"), "--max-nfev", "1", "--json"], capsys)
-    assert status == 0, err
     d = json.loads(out)
+    assert status == (0 if d["converged"] else 3), err  # the unevaluable target is not fatal
     good, starved = d["targets"]
     assert good["note"] == ""
     assert good["after"] is not None

@@ -66,9 +66,12 @@ def run(args: argparse.Namespace) -> int:
     d = summary(result, cfg, {"report": str(report), "plot": str(png),
                               "summary": str(out / "summary.json")})
     (out / "summary.json").write_text(json.dumps(d, indent=2, allow_nan=False), encoding="utf-8")
+    # A fit that stopped before it converged (the evaluation limit, say) is a run that failed
+    # (exit 3), as a point that does not converge is; its files hold where it stopped.
+    status = 0 if d["converged"] else _not_converged(d["message"])
     if args.json:
         print_json(d)
-        return 0
+        return status
     print(f"calibration to {spec.path}: {len(spec.targets)} targets, {len(free)} free keys")
     print(f"  cost {d['cost_before']:.4g} -> {d['cost_after']:.4g}; targets met "
           f"{d['met_before']} -> {d['met_after']} of {len(spec.targets)}; "
@@ -81,7 +84,17 @@ def run(args: argparse.Namespace) -> int:
     for t in failed:
         print(f"  target {t['index']} ({t['source']}, {t['quantity']}): {t['note']}")
     print(f"  wrote {cfg}\n  wrote {report}\n  wrote {png}")
-    return 0
+    return status
+
+
+def _not_converged(message: str) -> int:
+    import sys
+
+    from . import EXIT_CONVERGENCE
+
+    print(f"wlbfmu: error: the fit did not converge ({message}); the files hold where it stopped",
+          file=sys.stderr)
+    return EXIT_CONVERGENCE
 
 
 def _command(args: argparse.Namespace, free: list[str]) -> str:
