@@ -7,7 +7,7 @@ import json
 import shlex
 from typing import Any
 
-from ._common import as_options, executor_options, output_folder, print_json, progress_bar
+from ._common import as_options, executor_options, fmt, output_folder, print_json, progress_bar
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -79,7 +79,8 @@ def run(args: argparse.Namespace) -> int:
     for f in free:
         k = f.key
         bound = f" (at the {result.at_bound[k]} bound)" if result.at_bound[k] else ""
-        print(f"  {k} = {result.fitted[k]:.4g} ± {result.sigma[k]:.2g} (start {result.start[k]:.4g}){bound}")
+        sigma = fmt(result.sigma[k], ".2g")  # n/a where the Jacobian does not determine it
+        print(f"  {k} = {result.fitted[k]:.4g} ± {sigma} (start {result.start[k]:.4g}){bound}")
     failed = [t for t in d["targets"] if t["note"]]
     for t in failed:
         print(f"  target {t['index']} ({t['source']}, {t['quantity']}): {t['note']}")
