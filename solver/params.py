@@ -332,7 +332,7 @@ class ContactModel(_Section, section="contact"):
 class Regime(_Section, section="regime"):
     """**[A]** Lubrication-regime thresholds on the contact load fraction (docs/model.md §1)."""
 
-    hydrodynamic: float = _field(1e-3, "-", (0.0, 1.0), lo_open=True)
+    hydrodynamic: float = _field(1e-3, "-", (0.0, 1.0), lo_open=True, hi_open=True)  # boundary lies above
     boundary: float = _field(0.9, "-")  # above hydrodynamic: checked in __post_init__
 
     def __post_init__(self) -> None:
