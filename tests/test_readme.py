@@ -26,7 +26,7 @@ def test_quickstart_is_exactly_two_commands():
     demo, test = _commands()
     assert demo == "python3 -m venv .venv && .venv/bin/pip install -e . && .venv/bin/wlbfmu demo"
     assert test == ("python3 -m venv .venv && .venv/bin/pip install -e '.[test]' "
-                    "&& .venv/bin/python -m pytest -q --runslow")
+                    "&& .venv/bin/python -m pytest -q --runslow -n auto --dist loadgroup")
 
 
 def test_ci_runs_the_readme_test_command():
