@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import InputError, ReynoldsConvergenceError
+from .errors import InputError, ReynoldsConvergenceError, check_finite
 from .results import Coefficients
 from .reynolds import FilmState
 
 __all__ = ["film_coefficients"]
 
 FD_STEP = 1e-3  # relative step of the finite differences (docs/model.md §5)
+FD_STEP_MAX = 0.1  # largest step accepted (relative to C): beyond it the difference is not linear
 # The perturbed solves must resolve force changes of order FD_STEP, far below the 1e-6
 # complementarity tolerance of a plain solve: they are converged to this instead.
 FD_TOLERANCE = 1e-12
@@ -50,6 +51,9 @@ def film_coefficients(state: FilmState, method: str = "linear", step: float = FD
         return Coefficients(k=k, b=b, method="linear")
     if method != "fd":
         raise InputError("method", method, "'linear' or 'fd'")
+    # A central difference of a smooth force: 0 divides by zero (NaN coefficients), and a step
+    # of a tenth of C or more leaves the linear range (the perturbed solves stop converging).
+    step = check_finite("step", step, 0.0, FD_STEP_MAX, lo_open=True, unit="(relative to C)")
     pr = state.problem
     C = pr.bearing.geometry.clearance
     de = step * C

@@ -108,6 +108,9 @@ def check_finite(name: str, value: float, lo: float = -math.inf, hi: float = mat
     unit : str
         Unit shown in the message.
     """
+    # float(True) is 1.0: a Boolean passed for a number (a load of True solved W = 1 N) is refused
+    if isinstance(value, bool) or type(value).__name__ == "bool_":
+        raise InputError(name, value, f"a number in {_range(lo, hi, lo_open, unit)}, not a Boolean")
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -122,3 +125,10 @@ def _range(lo: float, hi: float, lo_open: bool, unit: str) -> str:
     left = "(" if lo_open else "["
     u = f" {unit}" if unit else ""
     return f"{left}{lo:g}, {hi:g}]{u}"
+
+
+def check_type(name: str, value: object, kind: type | tuple[type, ...], what: str) -> None:
+    """Raise :class:`InputError` naming ``name`` unless ``value`` is a ``kind`` (``what`` says
+    which, for the message): a wrong object failed deep inside with an AttributeError."""
+    if not isinstance(value, kind):
+        raise InputError(name, type(value).__name__, what)

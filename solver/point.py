@@ -6,6 +6,7 @@ import time
 
 from .coefficients import film_coefficients
 from .equilibrium import solve_equilibrium
+from .errors import check_type
 from .params import Bearing, OperatingPoint
 from .results import PointResult
 from .reynolds import FilmProblem
@@ -35,6 +36,10 @@ def solve_point(bearing: Bearing, op: OperatingPoint, guess: PointResult | None 
     EquilibriumConvergenceError
         When no balance was found.
     """
+    check_type("bearing", bearing, Bearing, "a Bearing")
+    check_type("op", op, OperatingPoint, "an OperatingPoint (OperatingPoint.from_rpm(load, rpm))")
+    if guess is not None:
+        check_type("guess", guess, PointResult, "a PointResult or None")
     t0 = time.perf_counter()
     pr = problem if problem is not None else FilmProblem(bearing)
     eq, st = solve_equilibrium(bearing, op, None if guess is None else guess.equilibrium, pr)

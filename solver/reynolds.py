@@ -104,6 +104,17 @@ def returned_pressure(p: np.ndarray, cav: np.ndarray) -> np.ndarray:
     return np.maximum(np.where(np.pad(cav, ((0, 0), (1, rows - 1 - nu))), 0.0, p), 0.0)
 
 
+def _pair(name: str, value) -> np.ndarray:
+    """``value`` as the two components (ξ, κ) [m or m/s], or an InputError naming ``name``."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.size != 2:
+        raise InputError(name, value, "two numbers (ξ, κ)")
+    return a.reshape(2)
+
+
 def _hold_ruptured(cav, diag, J, Ge, Gv) -> None:
     """Make the ruptured rows read ``d·p = 0`` (identity rows scaled by d, no sensitivities)."""
     J[cav] = 0.0
@@ -389,8 +400,7 @@ class FilmProblem:
         FilmState
             ``success`` False when the tolerance was not met (never raised here).
         """
-        e = np.asarray(position, dtype=float).reshape(2)
-        vel = np.asarray(velocity, dtype=float).reshape(2)
+        e, vel = _pair("position", position), _pair("velocity", velocity)
         if not (np.all(np.isfinite(e)) and np.all(np.isfinite(vel)) and math.isfinite(speed)):
             raise InputError("position/velocity/speed", (e.tolist(), vel.tolist(), speed), "finite numbers")
         tol = self.bearing.tolerances.reynolds if tol is None else tol

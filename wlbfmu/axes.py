@@ -81,6 +81,8 @@ def parse_axis(text: str) -> Axis:
     InputError
         Malformed text (says what was expected and what came).
     """
+    if not isinstance(text, str):
+        raise InputError("axis", text, "a string KEY:START:STOP:N, e.g. load:500:8000:16")
     parts = text.split(":")
     if len(parts) != 4:
         raise InputError("axis", text, "KEY:START:STOP:N, e.g. load:500:8000:16")
@@ -89,6 +91,8 @@ def parse_axis(text: str) -> Axis:
         lo, hi, count = float(start), float(stop), int(n)
     except ValueError:
         raise InputError("axis", text, "numbers START, STOP and an integer N in KEY:START:STOP:N") from None
+    if not (np.isfinite(lo) and np.isfinite(hi)):  # linspace would fill the axis with NaN
+        raise InputError("axis", text, "finite START and STOP in KEY:START:STOP:N")
     if count < 1 or (count == 1 and lo != hi):
         raise InputError(f"{key}: N", count, "N ≥ 2 (or N = 1 with START = STOP)")
     if count > MAX_MAP_POINTS:

@@ -224,6 +224,9 @@ def load_config(
     if preset and file_preset and preset != file_preset:
         raise ConfigError(f"preset {preset!r} conflicts with preset = {file_preset!r} in {config}",
                           name="preset", value=preset, expected=repr(file_preset))
+    if preset is not None and not isinstance(preset, str):
+        raise ConfigError(f"preset = {preset!r} must be a preset name (a string)", name="preset",
+                          value=preset, expected="a preset name")
     name = preset or file_preset or DEFAULT_PRESET
     values = _preset_values(name)
     values.update(_parse(_flatten(data), source=str(config)))
@@ -265,10 +268,21 @@ def _flatten(table: Mapping[str, Any], prefix: str = "") -> Iterator[tuple[str, 
 
 
 def _override_items(overrides: Mapping[str, Any] | Sequence[str]) -> Iterator[tuple[str, Any]]:
+    expected = "a mapping {KEY: VALUE} or KEY=VALUE strings"
     if isinstance(overrides, Mapping):
-        yield from overrides.items()
+        for key, value in overrides.items():
+            if not isinstance(key, str):
+                raise ConfigError(f"override key {key!r} is not a string", name=str(key), value=key,
+                                  expected=expected)
+            yield key, value
         return
+    if overrides is None or not isinstance(overrides, str | Sequence):
+        raise ConfigError(f"overrides = {overrides!r}: expected {expected}", name="overrides",
+                          value=overrides, expected=expected)
     for item in [overrides] if isinstance(overrides, str) else overrides:
+        if not isinstance(item, str):  # ("grid.n_theta", 64) failed with an AttributeError
+            raise ConfigError(f"override {item!r} is not a KEY=VALUE string", name="overrides",
+                              value=item, expected=expected)
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
             raise ConfigError(f"override {item!r} is not KEY=VALUE (e.g. geometry.clearance=1.2e-4)",

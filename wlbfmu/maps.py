@@ -19,8 +19,15 @@ from typing import Any
 
 import numpy as np
 
-from solver.constants import DEFAULT_LOAD_N, DEFAULT_SPEED_RPM, RAD_S_PER_RPM
-from solver.errors import InputError
+from solver.constants import (
+    DEFAULT_LOAD_N,
+    DEFAULT_SPEED_RPM,
+    FRICTION_RANGE,
+    LOAD_RANGE_N,
+    RAD_S_PER_RPM,
+    SPEED_RANGE_RPM,
+)
+from solver.errors import InputError, check_finite
 from solver.params import Bearing
 from solver.sweep import Case, Line, run_lines
 
@@ -59,6 +66,16 @@ class MapSpec:
     mu: float | None = None
 
     def __post_init__(self) -> None:
+        if isinstance(self.overrides, str):  # one KEY=VALUE, as load_config takes it
+            object.__setattr__(self, "overrides", (self.overrides,))
+        # in the units given here (the solve checks rad/s)
+        check_finite("load", self.load, *LOAD_RANGE_N, lo_open=True, unit="N")
+        check_finite("speed", self.speed, *SPEED_RANGE_RPM, unit="r/min")
+        if self.mu is not None:
+            check_finite("mu", self.mu, *FRICTION_RANGE)
+        if not all(isinstance(a, Axis) for a in self.axes):
+            raise InputError("axes", [type(a).__name__ for a in self.axes],
+                             "Axis objects (wlbfmu.parse_axis('load:500:8000:16'))")
         keys = [a.key for a in self.axes]
         if not 1 <= len(keys) <= 3 or len(set(keys)) != len(keys):
             raise InputError("axes", keys, "one to three distinct keys")

@@ -6,7 +6,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from solver.constants import FRICTION_RANGE, LOAD_RANGE_N, RAD_S_PER_RPM, SPEED_RANGE_RPM
-from solver.errors import check_finite
+from solver.errors import check_finite, check_type
 from solver.params import Bearing, OperatingPoint
 from solver.results import PointResult
 
@@ -76,6 +76,8 @@ def operating_point(
     """
     load = check_finite("load", load_N, *LOAD_RANGE_N, lo_open=True, unit="N")
     rpm = check_finite("speed", speed_rpm, *SPEED_RANGE_RPM, unit="r/min")
+    if bearing is not None:
+        check_type("bearing", bearing, Bearing, "a Bearing (wlbfmu.load_config(preset=...))")
     from solver import solve_point  # the numerical core (numba) loads on first use
 
     op = OperatingPoint.from_rpm(load, rpm)
@@ -100,6 +102,9 @@ def operating_point_modes(result: PointResult, bearing: Bearing | None = None,
     """
     from solver.stability import point_modes as _modes
 
+    check_type("result", result, PointResult, "a PointResult (wlbfmu.operating_point)")
+    if bearing is not None:
+        check_type("bearing", bearing, Bearing, "a Bearing (wlbfmu.load_config(preset=...))")
     dyn = (bearing if bearing is not None else Bearing()).dynamics
     return _modes(result, dyn, None if mu is None else check_finite("mu", mu, *FRICTION_RANGE))
 
@@ -146,6 +151,7 @@ def point_to_dict(result: PointResult, modes: Modes | None = None, mu: float | N
         ``film_force`` is ``[ξ, κ]``.
         Non-finite numbers become ``None``.
     """
+    check_type("result", result, PointResult, "a PointResult (wlbfmu.operating_point)")
     eq = result.equilibrium
     d = {
         "load": _num(result.load),

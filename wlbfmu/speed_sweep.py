@@ -15,7 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from solver.constants import RAD_S_PER_RPM
+from solver.constants import FRICTION_RANGE, LOAD_RANGE_N, RAD_S_PER_RPM, SPEED_RANGE_RPM
+from solver.errors import InputError, check_finite
 from solver.params import Bearing
 from solver.sweep import SpeedScan, SpeedScanTask, run_lines, scan_speed
 
@@ -37,9 +38,26 @@ def speed_sweep(bearing: Bearing, loads: Sequence[float], speeds_rpm: Sequence[f
     mu : float
         μ_c [-].
     """
-    tasks = [SpeedScanTask(bearing, float(w), tuple(float(s) * RAD_S_PER_RPM for s in speeds_rpm), float(mu))
-             for w in loads]
+    # Checked here, in the caller's units (the scan checks rad/s, and an empty list of loads
+    # returned an empty sweep)
+    if not isinstance(bearing, Bearing):
+        raise InputError("bearing", type(bearing).__name__, "a Bearing (wlbfmu.load_config)")
+    loads = _numbers("loads", loads, LOAD_RANGE_N, "N", lo_open=True, least=1)
+    speeds = _numbers("speeds_rpm", speeds_rpm, SPEED_RANGE_RPM, "r/min", least=2)
+    mu = check_finite("mu", mu, *FRICTION_RANGE)
+    tasks = [SpeedScanTask(bearing, w, tuple(s * RAD_S_PER_RPM for s in speeds), mu) for w in loads]
     return run_lines(tasks, pool, progress, task=scan_speed)  # type: ignore[arg-type]
+
+
+def _numbers(name: str, values: Any, valid: tuple[float, float], unit: str, *, least: int,
+             lo_open: bool = False) -> list[float]:
+    """``values`` as floats, each in ``valid`` [unit], at least ``least`` of them."""
+    if isinstance(values, str | bytes) or not isinstance(values, Sequence | np.ndarray):
+        raise InputError(name, values, f"a sequence of numbers in {unit}")
+    out = [check_finite(f"{name}[{i}]", v, *valid, lo_open=lo_open, unit=unit) for i, v in enumerate(values)]
+    if len(out) < least:
+        raise InputError(name, list(values), f"at least {least} value{'s' if least > 1 else ''} in {unit}")
+    return out
 
 
 def _rpm_list(crossings) -> float | list[float] | None:
