@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -42,18 +44,49 @@ def crossings(t: np.ndarray, n: np.ndarray, lam: np.ndarray) -> dict:
     return {"stable_above_rpm": up, "unstable_below_rpm": down}
 
 
+def _positive(text: str) -> float:
+    """A finite number > 0 (argparse reports the error: exit 2)."""
+    try:
+        x = float(text)
+    except ValueError:
+        x = math.nan
+    if not (math.isfinite(x) and x > 0):
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return x
+
+
+def _loads(text: str) -> list[float]:
+    return [_positive(w) for w in text.split(",")]
+
+
+def _mu(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        x = math.nan
+    if not 0.0 <= x <= 2.0:  # the FMU's declared range of mu_c
+        raise argparse.ArgumentTypeError(f"expected mu_c in [0, 2], got {text!r}")
+    return x
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmu", default="fmus/build/WlbfmuBearing.fmu")
-    ap.add_argument("--loads", default="2025,4050,6000", help="loads W [N], comma-separated")
-    ap.add_argument("--mu", type=float, default=0.2, help="boundary friction coefficient mu_c")
-    ap.add_argument("--time", type=float, default=20.0, help="duration of each up-and-down run [s]")
-    ap.add_argument("--step", type=float, default=0.01, help="communication step [s]")
+    ap.add_argument("--loads", type=_loads, default="2025,4050,6000", help="loads W [N] > 0, comma-separated")
+    ap.add_argument("--mu", type=_mu, default=0.2, help="boundary friction coefficient mu_c, in [0, 2]")
+    ap.add_argument("--time", type=_positive, default=20.0, help="duration of each up-and-down run [s]")
+    ap.add_argument("--step", type=_positive, default=0.01, help="communication step [s]")
     ap.add_argument("--out", default="startup-out")
     args = ap.parse_args(argv)
+    if args.step > args.time:
+        ap.error(f"--step {args.step:g} s is longer than --time {args.time:g} s")
+    if not Path(args.fmu).is_file():
+        ap.error(f"--fmu {args.fmu}: no such file (build one with `wlbfmu build`)")
     out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        ap.error(f"--out {out}: a file of that name exists")
     out.mkdir(parents=True, exist_ok=True)
-    loads = [float(w) for w in args.loads.split(",")]
+    loads = args.loads
 
     results, summary = {}, {"fmu": args.fmu, "mu_c": args.mu, "loads": {}}
     for load in loads:
@@ -62,12 +95,21 @@ def main(argv: list[str] | None = None) -> int:
                           dtype=[("time", float), ("W", float), ("n", float)])
         res = simulate_fmu(args.fmu, stop_time=args.time, step_size=args.step, output_interval=args.step,
                            input=signal, output=OUTPUTS, start_values={"mu_c": args.mu})
+        if res["time"][-1] < args.time - args.step / 2:
+            # fmpy stops at a refused step: a ramp that did not reach its end has no crossings to
+            # report (the FMU's log, on stderr, says why)
+            print(f"W = {load:g} N: the FMU stopped at t = {res['time'][-1]:g} s of {args.time:g} s",
+                  file=sys.stderr)
+            return 3
         speed = np.interp(res["time"], t, n)
         results[load] = {"time": res["time"], "speed": speed, **{k: res[k] for k in OUTPUTS}}
         summary["loads"][str(load)] = {
             **crossings(res["time"], speed, res["lambda_max"]),
             "lambda_max_range": [float(res["lambda_max"].min()), float(res["lambda_max"].max())],
             "steps": int(res.size),
+            # the FMU clamps inputs outside its table to the edge and says so: those steps'
+            # outputs are the edge's, not the inputs'
+            "out_of_range_steps": int(np.count_nonzero(res["out_of_range"])),
         }
     with (out / "startup.csv").open("w") as fh:
         fh.write("load_n,t_s,n_rpm," + ",".join(OUTPUTS) + "\n")
@@ -78,8 +120,10 @@ def main(argv: list[str] | None = None) -> int:
     plot_ramps(results, out / "startup.png", mu=args.mu)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     for load, s in summary["loads"].items():
+        clamped = (f" ({s['out_of_range_steps']} of {s['steps']} steps outside the FMU's table: "
+                   "clamped to its edge)") if s["out_of_range_steps"] else ""
         print(f"W = {float(load):g} N: stable above {s['stable_above_rpm']} r/min on the way up, "
-              f"unstable again below {s['unstable_below_rpm']} r/min on the way down")
+              f"unstable again below {s['unstable_below_rpm']} r/min on the way down{clamped}")
     print(f"wrote {out / 'startup.png'}, {out / 'startup.csv'}, {out / 'summary.json'}")
     return 0
 

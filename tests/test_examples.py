@@ -87,3 +87,14 @@ def test_fmpy_startup_script(bearing_fmu, tmp_path: Path) -> None:
     assert rows[0].startswith("load_n,t_s,n_rpm,lambda_max")
     assert len(rows) > 3 * 400
     assert (tmp_path / "startup.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("bad", [["--loads", "abc"], ["--loads", "-100"], ["--mu", "-1"], ["--time", "0"],
+                                 ["--step", "-0.01"], ["--fmu", "no/such.fmu"]])
+def test_fmpy_startup_script_refuses_bad_options(bad: list[str], tmp_path: Path) -> None:
+    """A traceback, or exit 0 with "stable above []" after the FMU had refused every step."""
+    proc = subprocess.run([sys.executable, str(ROOT / "examples" / "fmpy_startup.py"), *bad,
+                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=120, check=False)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert bad[0] in proc.stderr
