@@ -34,6 +34,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="coarse grid and few points (CI)")
     ap.add_argument("--workers", type=int, default=2, help="local worker processes")
     args = ap.parse_args(argv)
+    if args.workers < 1:
+        ap.error(f"--workers {args.workers}: expected an integer ≥ 1")
+    if Path(args.out).exists() and not Path(args.out).is_dir():
+        ap.error(f"--out {args.out}: a file of that name exists")
 
     from wlbfmu import load_config
     from wlbfmu.response import plot_response, point_response, response_to_csv

@@ -6,6 +6,7 @@ Table 3 of Xiang et al., Friction 14(6): 9441206 (2026), as transcribed in docs/
 
 from __future__ import annotations
 
+import argparse
 import math
 
 from wlbfmu import load_config, operating_point
@@ -18,7 +19,9 @@ PAPER = {
 }
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    # no options: argparse still gives --help, and refuses unknown ones (they were ignored)
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args(argv)
     r = operating_point(2500.0, 400.0, load_config("table1"))
     k, b = r.coefficients.k, r.coefficients.b
     ours = {"k_ξξ": k[0, 0], "k_ξκ": k[0, 1], "k_κξ": k[1, 0], "k_κκ": k[1, 1],

@@ -282,6 +282,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=HERE, help="output folder (default: this script's folder)")
     args = ap.parse_args(argv)
+    if args.out.exists() and not args.out.is_dir():
+        ap.error(f"--out {args.out}: a file of that name exists")
     s = write_logs(args.out)
     print(f"rig log: {s['total']} frames, t = {s['first_s']:.6f} … {s['last_s']:.6f} s "
           f"(programme {s['duration_s']:g} s from EPOCH {EPOCH:.1f})")

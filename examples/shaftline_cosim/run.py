@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -282,6 +283,30 @@ def _master_main(args) -> int:
     os._exit(0)
 
 
+#: Shortest communication step [s]: libcosim takes steps in whole nanoseconds (1e-12 s was 0
+#: and failed its assertion), and one microsecond keeps the rounding below 1e-3 of a step.
+MIN_STEP = 1e-6
+#: Fewest and most steps of one run (the comparison of the masters skips the first step; each
+#: step is a Python call of both FMUs in both masters).
+MIN_STEPS, MAX_STEPS = 10, 10**6
+
+
+def _check_options(ap: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Usage errors (exit 2) for options the masters would fail on with a traceback."""
+    if not (math.isfinite(args.time) and args.time > 0):
+        ap.error(f"--time {args.time!r}: expected a finite number of seconds > 0")
+    if not (math.isfinite(args.step) and MIN_STEP <= args.step <= args.time / MIN_STEPS):
+        ap.error(f"--step {args.step!r}: expected a step in [{MIN_STEP:g}, --time / {MIN_STEPS} = "
+                 f"{args.time / MIN_STEPS:g}] s")
+    if args.time / args.step > MAX_STEPS:
+        ap.error(f"--time / --step = {args.time / args.step:.3g} steps: at most {MAX_STEPS:g}")
+    fmu = args.bearing_fmu
+    if fmu is not None and not (fmu.is_file() and zipfile.is_zipfile(fmu)):
+        ap.error(f"--bearing-fmu {fmu}: expected an FMU file (build one with `wlbfmu build`)")
+    if args.out.exists() and not args.out.is_dir():
+        ap.error(f"--out {args.out}: a file of that name exists")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--master", choices=("osp", "ssp"), help=argparse.SUPPRESS)
@@ -294,6 +319,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.master:
         return _master_main(args)
+    _check_options(ap, args)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     fmus = {"shaftline": build_shaftline(out), "bearing": bearing_fmu(args.bearing_fmu, out)}
