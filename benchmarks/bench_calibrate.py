@@ -30,9 +30,12 @@ sys.path.insert(0, str(ROOT))
 TARGETS = ROOT / "examples" / "calibration" / "paper.toml"
 
 
+from _options import positive_int  # noqa: E402 - beside this script (run as a file)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=positive_int, default=2)
     ap.add_argument("--out", default="cal-paper")
     ap.add_argument("--max-nfev", type=int, default=20)
     ap.add_argument("--targets", default=str(TARGETS))

@@ -41,6 +41,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 # The floor slave, its build and the instantiate/free probe are the per-instance test's.
+from _options import existing_file, positive_int  # noqa: E402 - beside this script (run as a file)
+
 from tests.test_fmu_instances import CYCLES, TRIVIAL, build_slave, cycles  # noqa: E402
 
 STOP_S, STEP_S = 10.0, 1e-3
@@ -106,8 +108,8 @@ def _us_per_step(fmu: Path, inputs: dict, outputs: list[str], steps: int = 5000)
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--fmu", type=Path, help="reuse this built FMU (skips the table build)")
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--fmu", type=existing_file, help="reuse this built FMU (skips the table build)")
+    ap.add_argument("--workers", type=positive_int, default=2)
     ap.add_argument("--baseline", type=Path, help="another bearing FMU timed in the same run")
     args = ap.parse_args()
 

@@ -27,6 +27,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from _options import positive_int  # noqa: E402 - beside this script (run as a file)
+
 from solver import ConvergenceError, OperatingPoint, solve_point  # noqa: E402
 from wlbfmu.config import load_config  # noqa: E402
 
@@ -53,8 +55,8 @@ def walk(model: str, loads: np.ndarray, speeds: np.ndarray) -> dict:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--models", default="winkler,ifm")
-    ap.add_argument("--loads", type=int, default=16)
-    ap.add_argument("--speeds", type=int, default=24)
+    ap.add_argument("--loads", type=positive_int, default=16)
+    ap.add_argument("--speeds", type=positive_int, default=24)
     args = ap.parse_args(argv)
     loads = np.linspace(500.0, 8000.0, args.loads)
     speeds = np.geomspace(10.0, 2000.0, args.speeds)

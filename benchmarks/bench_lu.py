@@ -43,6 +43,8 @@ import scipy.sparse.linalg as spla  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from _options import positive_int  # noqa: E402 - beside this script (run as a file)
+
 from solver import Bearing, FilmProblem, OperatingPoint, solve_point  # noqa: E402
 
 
@@ -88,7 +90,7 @@ def _candidates(A) -> dict[str, Callable | str]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--repeat", type=int, default=31)
+    ap.add_argument("--repeat", type=positive_int, default=31)
     args = ap.parse_args(argv)
     A = _matrix()
     rng = np.random.default_rng(0)

@@ -34,9 +34,12 @@ MUS = tuple(0.025 * k for k in range(17))  # 0 … 0.4
 TARGET_S = 60.0
 
 
+from _options import positive_int  # noqa: E402 - beside this script (run as a file)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=positive_int, default=2)
     ap.add_argument("--skip-baseline", action="store_true", help="only time the map")
     args = ap.parse_args()
 

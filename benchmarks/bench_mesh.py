@@ -40,6 +40,9 @@ SCAN_MU = 0.2
 RPM = 2.0 * 3.141592653589793 / 60.0
 
 
+from _options import positive_int  # noqa: E402 - beside this script (run as a file)
+
+
 def _grid(text: str):
     from solver import Grid
 
@@ -53,12 +56,23 @@ def _pct(a: float, b: float) -> float | None:
     return 100.0 * (a / b - 1.0)
 
 
+def _grid_name(text: str) -> str:
+    """``NTHETAxNAXIAL`` checked as a grid (argparse reports a bad one: exit 2)."""
+    try:
+        _grid(text)
+    except Exception as exc:  # noqa: BLE001 - a malformed name or an InputError of the grid's ranges
+        raise argparse.ArgumentTypeError(f"expected NTHETAxNAXIAL, e.g. 160x41, got {text!r} ({exc})"
+                                         ) from None
+    return text
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--grids", nargs="+", default=["160x41", "320x81"])
+    ap.add_argument("--grids", nargs="+", type=_grid_name, default=["160x41", "320x81"],
+                    help="NTHETAxNAXIAL, e.g. 160x41 (default 160x41 320x81)")
     ap.add_argument("--no-scan", action="store_true")
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--bush", default="winkler",
+    ap.add_argument("--repeat", type=positive_int, default=5)
+    ap.add_argument("--bush", default="winkler", choices=("winkler", "ifm", "rigid"),
                     help="bush.deformation (winkler, ifm, rigid); default winkler, the bush "
                          "tests/test_mesh.py pins and docs/validation.md §3 reports")
     args = ap.parse_args(argv)

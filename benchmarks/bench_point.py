@@ -49,6 +49,7 @@ if TYPE_CHECKING:
 # Benchmark this checkout, also when the installed copy is another one.
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from benchmarks._harness import ROOT, THREAD_VARS, fresh_run  # pins the threads to 1
+from benchmarks._options import positive_int
 
 LOAD_N = 2500.0
 SPEED_RPM = 400.0
@@ -378,7 +379,7 @@ def split_rows(sp: Split) -> tuple[list[tuple[str, str, str, str]], dict[str, An
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark, print the table and the JSON line."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
-    ap.add_argument("--repeat", type=int, default=15, metavar="N",
+    ap.add_argument("--repeat", type=positive_int, default=15, metavar="N",
                     help="warm calls per median (default 15)")
     ap.add_argument("--json-only", action="store_true", help="print only the JSON line")
     args = ap.parse_args(argv)

@@ -24,6 +24,9 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMB
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
+from _options import positive_int  # noqa: E402 - beside this script (run as a file)
+
+
 def _median(fn, repeat: int) -> float:
     times = []
     for _ in range(repeat):
@@ -35,7 +38,7 @@ def _median(fn, repeat: int) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=15)
+    ap.add_argument("--repeat", type=positive_int, default=15)
     args = ap.parse_args()
 
     from solver import Bearing, OperatingPoint, solve_point

@@ -38,6 +38,9 @@ TARGET_S = 60.0
 STARTUP_TARGET_S = 1.0
 
 
+from _options import existing_file, positive_float  # noqa: E402 - beside this script (run as a file)
+
+
 def startup(fmu: Path, tmp: Path, runs: int = 5) -> dict:
     """Wall and CPU seconds of `wlbfmu replay` on a 10-frame log, medians of ``runs``."""
     import os
@@ -115,8 +118,8 @@ def make_log(path: Path, seconds: float) -> int:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--fmu", type=Path)
-    ap.add_argument("--minutes", type=float, default=60.0, help="log length [min] (default 60)")
+    ap.add_argument("--fmu", type=existing_file)
+    ap.add_argument("--minutes", type=positive_float, default=60.0, help="log length [min] (default 60)")
     ap.add_argument("--startup-only", action="store_true", help="only the command line's start-up")
     args = ap.parse_args()
 

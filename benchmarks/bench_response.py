@@ -71,6 +71,9 @@ print(json.dumps({{"import_s": t1 - t0, "first_call_s": t2 - t1, "success": bool
 """
 
 
+from _options import positive_int  # noqa: E402 - beside this script (run as a file)
+
+
 def problem():
     """(M, C, K, force, q, q_rate) of the benchmark case; q covers [0, 2 s] (q_closed)."""
     from solver import Dynamics
@@ -101,7 +104,7 @@ def timed(fn, repeat: int) -> tuple[list[float], object]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=7, help="warm runs of the exact path (median)")
+    ap.add_argument("--repeat", type=positive_int, default=7, help="warm runs of the exact path (median)")
     ap.add_argument("--rk4-repeat", type=int, default=3, help="runs of RK4 (median)")
     ap.add_argument("--no-cold", action="store_true", help="skip the fresh-process cold runs")
     args = ap.parse_args(argv)

@@ -39,6 +39,9 @@ RIG_SPEEDS = (20, 40, 60, 80, 110, 140, 180)
 RIG_MU = {0.2: 0.298, 0.3: 0.271}
 
 
+from _options import positive_int  # noqa: E402 - beside this script (run as a file)
+
+
 def _lambda(result, bearing, coupling: str, mu: float) -> float:
     dyn = dataclasses.replace(bearing.dynamics, bush_coupling=coupling)
     return point_modes(result, dyn, mu).lambda_max
@@ -90,7 +93,7 @@ def unstable_ranges(rows: list[dict], coupling: str, mu: float) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--loads", type=int, default=8, help="loads from 500 to 8000 N (default 8)")
+    ap.add_argument("--loads", type=positive_int, default=8, help="loads from 500 to 8000 N (default 8)")
     ap.add_argument("--no-rig", action="store_true")
     ap.add_argument("--deformation", default=None, help="bush.deformation (default: the preset's)")
     args = ap.parse_args(argv)

@@ -41,6 +41,9 @@ SEED, RANDOM_POINTS = 20261215, 50
 ATOL, RTOL, SIGN_BAND = 1.0, 0.05, 1.0  # 1/s, -, 1/s: as tests/test_fmu_offnode.py
 
 
+from _options import existing_file, positive_int  # noqa: E402 - beside this script (run as a file)
+
+
 def points() -> list[tuple[float, float]]:
     """(W [N], n [r/min]): the named sweeps, then the seeded random points."""
     named = [(2025.0, 13.4)] + [(w, float(r)) for w in (2025.0, 4050.0) for r in np.linspace(30, 40, 11)]
@@ -53,8 +56,8 @@ def points() -> list[tuple[float, float]]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--table", type=Path, help="a table saved by save_table (skips the build)")
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--table", type=existing_file, help="a table saved by save_table (skips the build)")
+    ap.add_argument("--workers", type=positive_int, default=2)
     args = ap.parse_args()
     bearing = load_config()
     path = args.table

@@ -42,6 +42,9 @@ SPEEDS_RPM = (20.0, 40.0, 60.0, 80.0, 110.0, 140.0, 180.0)
 RPM = math.pi / 30.0
 
 
+from _options import existing_file  # noqa: E402 - beside this script (run as a file)
+
+
 def _table(args) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
     """(loads [N], speeds [rad/s], data, meta) of the table in the FMU or the ``.npz``."""
     if args.table is not None:
@@ -88,8 +91,8 @@ def compare(table: tuple, idx: list[int], ref: list[dict], area: float) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     src = ap.add_mutually_exclusive_group(required=True)
-    src.add_argument("--fmu", type=Path, help="the demo's rig FMU (WlbfmuRig.fmu)")
-    src.add_argument("--table", type=Path, help="a table saved by wlbfmu.fmu.table.save_table")
+    src.add_argument("--fmu", type=existing_file, help="the demo's rig FMU (WlbfmuRig.fmu)")
+    src.add_argument("--table", type=existing_file, help="a table saved by wlbfmu.fmu.table.save_table")
     args = ap.parse_args()
     from wlbfmu.config import load_config
 
