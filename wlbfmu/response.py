@@ -102,6 +102,15 @@ def response_to_csv(pr: PointResponse, path: str | Path) -> Path:
 def plot_response(pr: PointResponse, path: str | Path) -> Path:
     """Velocity and acceleration of ξ, κ, ζ vs time (as the paper's Fig. 8)."""
     import numpy as np
+
+    # A run that overflowed ends near 1e300, where the log axis's own exp overflows as it
+    # scales and draws (a RuntimeWarning on the user's terminal; the figure is unaffected).
+    with np.errstate(over="ignore"):
+        return _draw_response(pr, path)
+
+
+def _draw_response(pr: PointResponse, path: str | Path) -> Path:
+    import numpy as np
     from matplotlib.figure import Figure
 
     r = pr.response
