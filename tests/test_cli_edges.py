@@ -97,6 +97,7 @@ def test_load_lighter_than_the_start_search_converges(load: float, capsys) -> No
     assert d["film_force"][0] == pytest.approx(-load, rel=1e-3)
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")  # matplotlib's log axis overflowed as it drew
 def test_simulate_that_overflows_still_prints_strict_json(tmp_path: Path, capsys) -> None:
     """An unstable run's last finite samples reach 1e300; their squares overflowed to inf in the
     RMS, and ``--json`` refused to print inf."""
