@@ -138,6 +138,7 @@ BAD_FREE = {
     "malformed bounds": (["--free", "surface.asperity_density=1e9"], "KEY=LO:HI"),
     "non-numeric key": (["--free", "bush.deformation"], "numeric key"),
     "integer key": (["--free", "grooves.count=4:12"], "real-valued key"),
+    "bound outside its range": (["--free", "surface.asperity_density=-1:5e9"], "inside the key's range"),
     "auto start": (["--free", "grooves.offset_deg=0:45"], "--set grooves.offset_deg"),
     "twice": (["--free", "bush.hardness", "--free", "bush.hardness=1e8:2e8"], "each key once"),
     "max-nfev": (["--free", "bush.hardness", "--max-nfev", "0"], "--max-nfev"),

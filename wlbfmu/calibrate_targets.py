@@ -307,6 +307,15 @@ def parse_free(items: Sequence[str] | Sequence[tuple[str, float, float]], preset
         if not (math.isfinite(lo) or lo == -math.inf) or not (math.isfinite(hi) or hi == math.inf) \
                 or math.isnan(lo) or math.isnan(hi) or lo >= hi:
             raise InputError("free", f"{key}={lo:g}:{hi:g}", "bounds LO < HI")
+        for bound in (lo, hi):
+            # a bound outside the key's own range: the fit would evaluate configurations that
+            # cannot be built, and score every target there as failed
+            if math.isfinite(bound):
+                try:
+                    load_config(preset, config, [*overrides, f"{canonical}={bound!r}"])
+                except InputError as exc:  # ConfigError, or the field's own range check
+                    raise InputError("free", f"{key}={lo:g}:{hi:g}",
+                                     f"bounds inside the key's range ({exc})") from None
         if any(f.key == canonical for f in out):
             raise InputError("free", key, "each key once")
         log = value > 0 and (lo > 0 or lo == -math.inf)
