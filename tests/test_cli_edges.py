@@ -197,3 +197,15 @@ def test_more_workers_than_the_machine_can_run_is_an_input_error(tmp_path: Path,
     assert main(["map", *COARSE, "--x", "load:500:1000:2", "--y", "mu:0:0.4:2", "--out", str(tmp_path),
                  "--workers", "100000"]) == EXIT_INPUT
     _one_line_error(capsys.readouterr().err, "cores here")
+
+
+def test_ctrl_c_is_a_line_and_status_130(monkeypatch, capsys) -> None:
+    """Ctrl-C printed a KeyboardInterrupt traceback."""
+    import wlbfmu.cli.point as point_cmd
+
+    def interrupted(_args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(point_cmd, "run", interrupted)
+    assert main(["point"]) == 130
+    assert capsys.readouterr().err.strip() == "wlbfmu: interrupted"

@@ -42,6 +42,8 @@ EXIT_INPUT = 2
 #: Exit status for a solve or a run that failed: no convergence, an operating table with failed
 #: nodes, an FMU that could not be built or refused a step.
 EXIT_CONVERGENCE = 3
+#: Exit status after Ctrl-C (SIGINT): 128 + 2, as a shell reports a process it interrupted.
+EXIT_INTERRUPTED = 130
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -113,6 +115,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return args.run(args)
     except BearingError as exc:
         return _fail(exc, exit_status(exc))
+    except KeyboardInterrupt:
+        # Ctrl-C: a line instead of a traceback, and the shell's status for SIGINT (128 + 2).
+        # Files written before it stay; a run's summary is written only at its end.
+        print("wlbfmu: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
         # The reader went away (e.g. `wlbfmu config | head`): stop quietly, and point stdout at
         # devnull so the interpreter's final flush does not raise again.
