@@ -209,3 +209,66 @@ def test_ctrl_c_is_a_line_and_status_130(monkeypatch, capsys) -> None:
     monkeypatch.setattr(point_cmd, "run", interrupted)
     assert main(["point"]) == 130
     assert capsys.readouterr().err.strip() == "wlbfmu: interrupted"
+
+
+@pytest.mark.parametrize("command", [
+    ["build", "--loads", "500:8000:16", "--speeds", "10:2000:1000000000"],
+    ["sweep", "speed", "--points", "100000000", "--load", "2500", "--from", "10", "--to", "2000"],
+])
+def test_tables_and_sweeps_too_large_to_hold(command: list[str], tmp_path: Path, capsys) -> None:
+    """1.6e10 table nodes took 15.7 GB before the first solve; 1e8 sweep speeds 1.6 GB in 10 s."""
+    out = ["--out", str(tmp_path)] if command[0] == "build" else []
+    assert main([*command, *out]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "at most" if command[0] == "build" else "--points")
+
+
+@pytest.mark.slow
+def test_sigterm_stops_the_workers_with_a_line_and_status_143(tmp_path: Path) -> None:
+    """SIGTERM ended the process at once: no line, and the --workers processes left orphaned
+    (still running a minute later). The run is its own process group: none of it may be left."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "wlbfmu", "map", *COARSE, "--x", "load:500:8000:30",
+                             "--y", "speed:10:2000:30", "--workers", "2", "--out", str(tmp_path)],
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    time.sleep(WORKERS_STARTED_S)
+    proc.send_signal(signal.SIGTERM)
+    _out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    assert err.strip().endswith("wlbfmu: terminated")
+    time.sleep(1.0)
+    with pytest.raises(ProcessLookupError):  # no process of the run's group is left
+        os.killpg(proc.pid, 0)
+
+
+@pytest.mark.slow
+def test_ctrl_c_cancels_the_queued_work(tmp_path: Path) -> None:
+    """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) with --workers 2: the
+    pool's exit waited for every queued task, so a 60 × 60 map ran on to its end (37 s)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "wlbfmu", "map", *COARSE, "--x", "load:500:8000:60",
+                             "--y", "speed:10:2000:60", "--workers", "2", "--out", str(tmp_path)],
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    time.sleep(WORKERS_STARTED_S)
+    sent = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    _out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    # the tasks already running may finish (a coarse point takes well under a second)
+    assert time.monotonic() - sent < CANCEL_WITHIN_S, err
+    assert "Traceback" not in err
+
+
+#: A 60 × 60 coarse map takes about 40 s on two workers; cancelled, it stops within this [s].
+CANCEL_WITHIN_S = 10.0
+#: Time for the map's two worker processes to start and take work [s].
+WORKERS_STARTED_S = 4.0

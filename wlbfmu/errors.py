@@ -64,6 +64,7 @@ __all__ = [
     "MissingDependencyError",
     "ReynoldsConvergenceError",
     "TableError",
+    "Terminated",
 ]
 
 
@@ -133,3 +134,9 @@ class MappingError(CanBridgeError, ValueError):
 class FmuRunError(CanBridgeError, RuntimeError):
     """The FMU could not be loaded or stepped."""
 
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the command line's main thread so that ``with`` blocks (the worker
+    pool) clean up. Not a :class:`BearingError`: like ``KeyboardInterrupt``, it is a stop, not a
+    fault."""

@@ -69,9 +69,20 @@ def executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Executo
         return
     from concurrent.futures import ProcessPoolExecutor
 
-    with ProcessPoolExecutor(max_workers=int(workers)) as pool:
-        logger.info("running on %d local worker processes", int(workers))
+    pool = ProcessPoolExecutor(max_workers=int(workers), initializer=_quiet_worker)
+    logger.info("running on %d local worker processes", int(workers))
+    try:
         yield pool
+    except BaseException:
+        # Ctrl-C, SIGTERM or an error: the pool's own exit waited for every queued task (a
+        # 60 × 60 map ran to its end after Ctrl-C), and SIGTERM left the workers orphaned. Cancel
+        # what is queued and stop the workers (the pool keeps them in ``_processes``).
+        processes = list(getattr(pool, "_processes", {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        raise
+    pool.shutdown(wait=True)
 
 
 def _connect(client_type, scheduler: str):
@@ -93,3 +104,13 @@ def _connect(client_type, scheduler: str):
     # both mean this address does not lead to a scheduler.
     except (OSError, ValueError, TypeError) as exc:
         raise InputError("scheduler", scheduler, f"{expected} that answers ({exc})") from None
+
+
+def _quiet_worker() -> None:
+    """A worker leaves Ctrl-C to the main process (which cancels the queue and stops the
+    workers), and dies quietly on its SIGTERM: both printed a traceback from every worker, and
+    a forked worker inherits the command line's SIGTERM handler."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)

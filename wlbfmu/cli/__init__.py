@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -44,6 +45,8 @@ EXIT_INPUT = 2
 EXIT_CONVERGENCE = 3
 #: Exit status after Ctrl-C (SIGINT): 128 + 2, as a shell reports a process it interrupted.
 EXIT_INTERRUPTED = 130
+#: Exit status after SIGTERM: 128 + 15.
+EXIT_TERMINATED = 143
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -109,10 +112,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
     except SystemExit as exc:  # --help, --version (0) and usage errors (2), already printed
         return exc.code if isinstance(exc.code, int) else EXIT_INPUT
-    from wlbfmu.errors import BearingError
+    from wlbfmu.errors import BearingError, Terminated
 
+    # SIGTERM (kill, a scheduler's stop) as Ctrl-C: Python's default ended the process at once,
+    # leaving the worker processes of --workers orphaned and no line saying why.
+    previous = signal.getsignal(signal.SIGTERM) if _main_thread() else None
+    if previous is not None:
+        signal.signal(signal.SIGTERM, _terminated)
     try:
         return args.run(args)
+    except Terminated:
+        print("wlbfmu: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
     except BearingError as exc:
         return _fail(exc, exit_status(exc))
     except KeyboardInterrupt:
@@ -132,3 +143,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         # it passed the up-front check: sysfs, a full disk, a read-only mount). Files written
         # before it stay.
         return _fail(f"cannot use {exc.filename}: {exc.strerror or exc}", EXIT_INPUT)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _terminated(signum, frame) -> None:
+    from wlbfmu.errors import Terminated
+
+    raise Terminated
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()

@@ -7,6 +7,9 @@ from typing import Any
 
 from ._common import bearing_from, executor_options, output_folder, print_json, progress_bar
 
+#: Most speeds of one sweep (each a point solve at every load).
+MAX_SWEEP_POINTS = 10**4
+
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
     """Register ``sweep`` and its ``speed`` subcommand."""
@@ -70,8 +73,8 @@ def run(args: argparse.Namespace) -> int:
     loads = _loads(args.load)
     lo = check_finite("--from", args.start, 0.0, SPEED_RANGE_RPM[1], lo_open=True, unit="r/min")
     hi = check_finite("--to", args.stop, lo, SPEED_RANGE_RPM[1], lo_open=True, unit="r/min")
-    if args.points < 2:
-        raise InputError("--points", args.points, "an integer ≥ 2")
+    if not 2 <= args.points <= MAX_SWEEP_POINTS:  # 1e8 points took 1.6 GB in 10 s
+        raise InputError("--points", args.points, f"an integer in [2, {MAX_SWEEP_POINTS}]")
     bearing = bearing_from(args)
     mu = bearing.dynamics.friction if args.mu is None else check_finite("mu", args.mu, *FRICTION_RANGE)
     speeds = np.geomspace(lo, hi, args.points)

@@ -163,7 +163,11 @@ def build_fmu(table: OperatingTable, out: str | Path = "fmus/build", name: str =
             raise FmuBuildError(f"pythonfmu build failed (exit {proc.returncode}): "
                                 f"{(proc.stderr or proc.stdout).strip()[-2000:]}")
         fmu = out / f"{name}.fmu"
-        _add_units(built, fmu)
+        # Written beside its final name, then renamed (atomic on one file system): an interrupted
+        # build left an empty archive under the final name, which the demo then reused.
+        partial = out / f".{name}.fmu.partial"
+        _add_units(built, partial)
+        partial.replace(fmu)
     osp = write_osp_description(out / f"{name}_OspModelDescription.xml")
     from .variables import variables_markdown
 

@@ -59,6 +59,10 @@ class OperatingTable:
         return self.data[..., FIELDS.index(name)]
 
 
+#: Most nodes of one operating table, as the most points of a map (wlbfmu.axes.MAX_MAP_POINTS).
+MAX_TABLE_NODES = 10**6
+
+
 def table_nodes(load_range: tuple[float, float, int], speed_range_rpm: tuple[float, float, int]
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Load nodes (evenly spaced) [N] and speed nodes (log-spaced) [rad/s]."""
@@ -71,6 +75,9 @@ def table_nodes(load_range: tuple[float, float, int], speed_range_rpm: tuple[flo
     for name, count in (("loads.N", n), ("speeds.N", ns)):
         if int(count) != count or count < 2:
             raise InputError(name, count, "an integer ≥ 2")
+    if n * ns > MAX_TABLE_NODES:  # 16 × 1e9 speeds took 15.7 GB before the first solve
+        raise InputError("table nodes", n * ns, f"at most {MAX_TABLE_NODES:.0e} (loads.N × speeds.N; "
+                         "each is a point solve, ~0.2 s)")
     return np.linspace(lo, hi, int(n)), np.geomspace(slo, shi, int(ns)) * RPM
 
 
