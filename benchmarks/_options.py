@@ -20,17 +20,16 @@ def positive_int(text: str) -> int:
 
 
 def positive_float(text: str) -> float:
-    """A finite number > 0."""
+    """A finite number > 0 (the solver's own check)."""
     import argparse
     import math
 
+    from solver.errors import InputError, check_finite
+
     try:
-        x = float(text)
-    except ValueError:
-        x = math.nan
-    if not (math.isfinite(x) and x > 0):
-        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
-    return x
+        return check_finite("value", text, 0.0, math.inf, lo_open=True)
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def existing_file(text: str) -> Path:

@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 from fmpy import simulate_fmu
 
+from solver.constants import FRICTION_RANGE
+from solver.errors import InputError, check_finite
 from wlbfmu.demo import plot_ramps
 
 OUTPUTS = ["lambda_max", "stable", "xi", "v_xi", "a_xi", "eccentricity", "friction_torque", "out_of_range"]
@@ -44,29 +46,23 @@ def crossings(t: np.ndarray, n: np.ndarray, lam: np.ndarray) -> dict:
     return {"stable_above_rpm": up, "unstable_below_rpm": down}
 
 
-def _positive(text: str) -> float:
-    """A finite number > 0 (argparse reports the error: exit 2)."""
-    try:
-        x = float(text)
-    except ValueError:
-        x = math.nan
-    if not (math.isfinite(x) and x > 0):
-        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
-    return x
+def _number(name: str, lo: float, hi: float, lo_open: bool = False):
+    """An argparse type: a number in [lo, hi] (``lo_open``: above lo), checked by the solver's
+    own check; argparse reports a bad one with its option (exit 2)."""
+    def parse(text: str) -> float:
+        try:
+            return check_finite(name, text, lo, hi, lo_open=lo_open)
+        except InputError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+    return parse
+
+
+_positive = _number("value", 0.0, math.inf, lo_open=True)
+_mu = _number("mu_c", *FRICTION_RANGE)  # the FMU's declared range of mu_c
 
 
 def _loads(text: str) -> list[float]:
     return [_positive(w) for w in text.split(",")]
-
-
-def _mu(text: str) -> float:
-    try:
-        x = float(text)
-    except ValueError:
-        x = math.nan
-    if not 0.0 <= x <= 2.0:  # the FMU's declared range of mu_c
-        raise argparse.ArgumentTypeError(f"expected mu_c in [0, 2], got {text!r}")
-    return x
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -21,7 +21,7 @@ logger = logging.getLogger(__name__)
 #: Most local worker processes per core (the point solves are single-threaded and CPU-bound).
 WORKERS_PER_CORE = 4
 
-__all__ = ["executor"]
+__all__ = ["check_workers", "executor"]
 
 
 @contextlib.contextmanager
@@ -57,20 +57,14 @@ def executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Executo
             logger.info("running on the Dask scheduler at %s", scheduler)
             yield client.get_executor()
         return
-    cores = os.cpu_count() or 1
-    most = WORKERS_PER_CORE * cores
-    if not 1 <= int(workers) <= most:
-        # 100000 forked until the machine stalled: the work is CPU-bound, and processes beyond
-        # the cores only compete for them
-        raise InputError("workers", workers, f"an integer in [1, {most}] ({WORKERS_PER_CORE} × the {cores} "
-                         "cores here; a Dask --scheduler for more machines)")
-    if int(workers) == 1:
+    workers = check_workers(workers)
+    if workers == 1:
         yield None
         return
     from concurrent.futures import ProcessPoolExecutor
 
-    pool = ProcessPoolExecutor(max_workers=int(workers), initializer=_quiet_worker)
-    logger.info("running on %d local worker processes", int(workers))
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_quiet_worker)
+    logger.info("running on %d local worker processes", workers)
     try:
         yield pool
     except BaseException:
@@ -83,6 +77,18 @@ def executor(workers: int = 1, scheduler: str | None = None) -> Iterator[Executo
             process.terminate()
         raise
     pool.shutdown(wait=True)
+
+
+def check_workers(workers: int) -> int:
+    """``workers`` as an int in [1, WORKERS_PER_CORE × cores], or an InputError naming it."""
+    cores = os.cpu_count() or 1
+    most = WORKERS_PER_CORE * cores
+    if not 1 <= int(workers) <= most:
+        # 100000 forked until the machine stalled: the work is CPU-bound, and processes beyond
+        # the cores only compete for them
+        raise InputError("workers", workers, f"an integer in [1, {most}] ({WORKERS_PER_CORE} × the {cores} "
+                         "cores here; a Dask --scheduler for more machines)")
+    return int(workers)
 
 
 def _connect(client_type, scheduler: str):

@@ -89,13 +89,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _not_converged(message: str) -> int:
-    import sys
+    from . import EXIT_CONVERGENCE, _fail
 
-    from . import EXIT_CONVERGENCE
-
-    print(f"wlbfmu: error: the fit did not converge ({message}); the files hold where it stopped",
-          file=sys.stderr)
-    return EXIT_CONVERGENCE
+    return _fail(f"the fit did not converge ({message}); the files hold where it stopped", EXIT_CONVERGENCE)
 
 
 def _command(args: argparse.Namespace, free: list[str]) -> str:

@@ -29,11 +29,14 @@ def run(args: argparse.Namespace) -> int:
 
     from wlbfmu.demo import run_demo
     from wlbfmu.errors import InputError
+    from wlbfmu.executors import check_workers
 
-    from ._common import output_folder, print_json
+    from ._common import as_options, output_folder, print_json
 
-    if args.workers < 1:  # before step 1 is announced
-        raise InputError("--workers", args.workers, "an integer ≥ 1")
+    try:
+        check_workers(args.workers)  # before step 1 is announced
+    except InputError as exc:
+        raise as_options(exc, {"workers": "--workers"}) from None
     say = (lambda m: print(m, file=sys.stderr)) if args.json else print
     summary = run_demo(output_folder(args.out), args.workers, args.quick, say)
     if args.json:

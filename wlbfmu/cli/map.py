@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from typing import Any
 
@@ -85,11 +84,9 @@ def run(args: argparse.Namespace) -> int:
         for p in pngs:
             print(f"  wrote {p}")
     if failed and len(failed) == lam.size:
-        from . import EXIT_CONVERGENCE
+        from . import EXIT_CONVERGENCE, _fail
 
         # The files are written (the failures and their messages are in them), but a map
         # without one converged point is a failed run, not a map with no instability.
-        print(f"wlbfmu: error: no point of the map converged ({len(failed)} of {lam.size})",
-              file=sys.stderr)
-        return EXIT_CONVERGENCE
+        return _fail(f"no point of the map converged ({len(failed)} of {lam.size})", EXIT_CONVERGENCE)
     return 0
