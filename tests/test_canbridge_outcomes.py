@@ -298,3 +298,31 @@ def test_one_long_fmu_step_equals_the_short_steps_it_replaces(bearing_fmu):
     x_long = np.array([long[i] for i in motion])
     assert np.abs(x_short).max() > 0  # the excitation drives it: a real comparison
     np.testing.assert_allclose(x_long, x_short, rtol=1e-6, atol=1e-9 * np.abs(x_short).max())
+
+
+def test_the_tail_after_the_last_whole_step_is_stepped(bearing_fmu, tmp_path, capsys, db):
+    """With ``--step 5`` on a 9 s log the last 4 s (after the last whole step) are evaluated too.
+
+    Before, a tail shorter than one step was never stepped, yet the log was reported watched to
+    its end: here the tail is the low-speed part, where the test FMU is unstable (λ_max > 0 at
+    20 r/min and 5000 N, stable at 400 r/min: checked on the whole-step replay below).
+    """
+    frames = steady(db, 5.0, speed=400.0) + steady(db, 4.0, t0=5.0, speed=20.0)
+    path = write_log(tmp_path / "tail.asc", frames)
+    fine = replay_log(path, DBC, bearing_fmu, MAPS)  # the premise, at the default 0.02 s step
+    lam = fine.outputs["lambda_max"]
+    assert (lam[fine.t < 4.9] < 0).all()
+    assert (lam[fine.t > 5.5] > 0).all()
+    last = frames[-1].timestamp
+    r = replay_log(path, DBC, bearing_fmu, MAPS, settings=ReplaySettings(step=5.0))
+    start = 1e-4  # the FMU starts at the second input's first frame (``good``)
+    assert r.t.tolist() == pytest.approx([start + 5.0, last])  # one whole step, then the tail
+    assert r.watched.all()
+    assert r.watched_fully
+    assert r.outputs["lambda_max"][-1] > 0
+    # the tail's own start, not its end minus one step
+    assert r.unstable_intervals == [[pytest.approx(start + 5.0), pytest.approx(last)]]
+    assert main(cli_args(path, bearing_fmu, "--step", "5", "--json")) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["log_seconds"] == pytest.approx(last)
+    assert len(d["unstable_intervals"]) == 1

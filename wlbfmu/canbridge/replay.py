@@ -3,9 +3,10 @@
 The time base is the log's (or bus's) own: t = timestamp − timestamp of the first frame. The
 FMU starts once every mapped input has a value and is stepped at a fixed communication step,
 with each input held at its latest value (zero-order hold); a frame's value acts from the next
-step boundary. A silence longer than ``gap`` is recorded (the FMU steps through it on the held
-values, and the inputs go missing after ``input_timeout``; from there to the silence's end, it is
-one FMU step: :meth:`Replayer._silence`).
+step boundary. The log's tail after the last whole step, up to its last frame, is one shorter
+step (:meth:`Replayer._step_tail`). A silence longer than ``gap`` is recorded (the FMU steps
+through it on the held values, and the inputs go missing after ``input_timeout``; from there
+to the silence's end, it is one FMU step: :meth:`Replayer._silence`).
 
 **Frame order.** A frame whose timestamp jumps back is skipped (``time_reversal``). A frame that
 jumps forward by more than ``gap`` is held until the next frame: if that one comes back to
@@ -49,6 +50,10 @@ __all__ = ["BLOCK_RUN", "NOT_WATCHED_REASONS", "ReplayResult", "ReplaySettings",
 _LAMBDA, _FREQUENCY, _V_XI, _V_KAPPA, _STABLE, _OUT_OF_RANGE = (
     output_index(n) for n in ("lambda_max", "frequency", "v_xi", "v_kappa", "stable", "out_of_range"))
 logger = logging.getLogger(__name__)
+
+#: A tail after the last whole step shorter than this [s] is round-off of the step boundaries,
+#: not log time (timestamps are µs at best).
+_TAIL_MIN = 1e-9
 
 #: Frames in a row going back in time that mark a log written by blocks, not a glitch.
 BLOCK_RUN = 20
@@ -140,6 +145,7 @@ class Replayer:
         self.sim_start: float | None = None  # log time at which the FMU starts
         self.k = 0  # steps done
         self._t: list[float] = []
+        self._span: list[float] = []  # each step's length [s]
         self._load: list[float] = []
         self._speed: list[float] = []
         self._rows: list = []  # each step's outputs, in OUTPUTS order
@@ -248,15 +254,19 @@ class Replayer:
             last += 1
         return max(1, last - self.k)
 
-    def _step(self, m: int = 1) -> None:
-        """One FMU step over ``m`` communication steps (m > 1: a silence, see :meth:`_silence`)."""
+    def _step(self, m: int = 1, tail: float | None = None) -> None:
+        """One FMU step over ``m`` communication steps (m > 1: a silence, see :meth:`_silence`),
+        or the log's last ``tail`` seconds, shorter than one step (:meth:`finish`)."""
         h = self.s.step
         t_fmu = self.k * h
         load, speed = self.held.get("W", math.nan), self.held.get("n", math.nan)
-        out = self.runner.step(t_fmu, m * h, load, speed)
-        self.k += m
-        t_end = self.sim_start + self.k * h
-        span = m * h  # this step's length
+        span = m * h if tail is None else tail  # this step's length
+        out = self.runner.step(t_fmu, span, load, speed)
+        if tail is None:
+            self.k += m
+            t_end = self.sim_start + self.k * h
+        else:  # the last step of all: k stays the count of whole steps
+            t_end = self.sim_start + t_fmu + tail
         if out is None:
             self.counts["fmu_refused"] += 1
             msg = self.runner.last_message()
@@ -281,6 +291,7 @@ class Replayer:
                 watched = True
         self._last_out = out
         self._t.append(t_end)
+        self._span.append(span)
         self._load.append(load)
         self._speed.append(speed)
         self._rows.append(out)
@@ -334,6 +345,20 @@ class Replayer:
                                   out[_FREQUENCY], self.vibration_rms()))
         self.published += 1
 
+    def _step_tail(self) -> None:
+        """Step the log's tail after the last whole step, up to the last frame, as one shorter step.
+
+        Without it, a tail shorter than one step was never evaluated, yet the log was reported
+        watched to its end (with ``--step 5`` on a 9 s log, its last 4 s). The FMU's step is exact
+        for any length (see :meth:`_silence`). A log shorter than one step takes none: it has no
+        whole step, and ``no_step`` says nothing was evaluated.
+        """
+        if self.sim_start is None or self.k == 0:
+            return
+        tail = self.last_t - (self.sim_start + self.k * self.s.step)
+        if tail > _TAIL_MIN:
+            self._step(tail=tail)
+
     def finish(self, truncated: str | None = None, read_error: str | None = None) -> ReplayResult:
         """Results so far (call once the source is exhausted or the bus is closed)."""
         if self._pending is not None:  # a jump with no later frame to confirm it
@@ -341,6 +366,7 @@ class Replayer:
             self.counts["time_glitch"] += 1
         if self.last_t > -math.inf:
             self.advance_to(self.last_t)
+            self._step_tail()
         outputs = columns(self._rows)
         t = np.array(self._t)
         watched = np.array(self._watched, bool)
@@ -360,10 +386,11 @@ class Replayer:
                            "detail": f"the log ends {last_t - self.sim_start:.6g} s after every input has a "
                                      f"value, before the first FMU step ({self.s.step:g} s) ends: nothing "
                                      "was evaluated"})
+        unstable = intervals(t, (outputs["lambda_max"] > 0) & watched, np.array(self._span))
         return ReplayResult(t, np.array(self._load), np.array(self._speed), outputs, self.counts,
-                            intervals(t, (outputs["lambda_max"] > 0) & watched, self.s.step), self.alarms,
-                            self.gaps, self.t0 or 0.0, truncated, self.published, list(self._messages),
-                            time.perf_counter() - self._wall, nw, watched, read_error, last_t, self.reordered)
+                            unstable, self.alarms, self.gaps, self.t0 or 0.0, truncated, self.published,
+                            list(self._messages), time.perf_counter() - self._wall, nw, watched, read_error,
+                            last_t, self.reordered)
 
 
 def replay_frames(frames: Iterable, replayer: Replayer, progress: Callable[[int, float], None] | None = None,

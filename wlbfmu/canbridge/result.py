@@ -123,12 +123,16 @@ class ReplayResult:
         }
 
 
-def intervals(t: np.ndarray, mask: np.ndarray, step: float) -> list:
-    """[start, end] of runs of True; a step's interval is (t − step, t]."""
+def intervals(t: np.ndarray, mask: np.ndarray, span) -> list:
+    """[start, end] of runs of True; step i's interval is (t[i] − span[i], t[i]].
+
+    ``span`` is each step's length [s], or one length for all.
+    """
     out = []
     if t.size == 0:
         return out
+    span = np.broadcast_to(np.asarray(span, float), t.shape)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
     for a, b in zip(edges[::2], edges[1::2], strict=True):
-        out.append([float(t[a] - step), float(t[b - 1])])
+        out.append([float(t[a] - span[a]), float(t[b - 1])])
     return out
