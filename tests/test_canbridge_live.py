@@ -198,3 +198,30 @@ def test_on_a_terminal_the_status_block_refreshes_in_place():
     assert text.count("\x1b[6F\x1b[J") == 1  # the second block overwrote the first
     assert "UNSTABLE" in text
     assert "unknown_id 1" in text
+
+
+def test_sigterm_ends_the_monitor_and_writes_the_results(bearing_fmu, tmp_path):
+    """A monitor run as a service is stopped with SIGTERM: like Ctrl-C it must end cleanly and
+    write its results (it wrote nothing and exited 143). A silent bus: nothing watched, exit 4."""
+    import json
+    import signal
+
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "wlbfmu", "monitor", "--interface", "virtual", "--channel", "sigterm",
+           "--dbc", str(DBC), "--fmu", str(bearing_fmu), "--status-every", "0.2", "--out", str(out), "--json"]
+    mon = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        for line in mon.stderr:  # the first status line: the monitor is in its receive loop
+            if line.startswith("bus t"):
+                break
+        mon.send_signal(signal.SIGTERM)
+        stdout, stderr = mon.communicate(timeout=60)
+    finally:
+        if mon.poll() is None:
+            mon.kill()
+    assert mon.returncode == 4, stderr  # the run's own status: nothing was watched
+    assert "Traceback" not in stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["watched_fully"] is False
+    assert [iv["reason"] for iv in summary["not_watched"]] == ["missing_input"]
+    assert json.loads(stdout)["summary"] == str(out / "summary.json")

@@ -7,7 +7,7 @@ import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from ..errors import InputError, MappingError
+from ..errors import InputError, MappingError, Terminated
 from ..fmu.runner import FmuRunner
 from .decode import SKIP_REASONS, FrameDecoder
 from .mapping import DEFAULT_MAPS, parse_map, resolve_maps
@@ -298,10 +298,11 @@ def monitor_bus(bus, dbc, fmu: str | Path, maps: Sequence[str] | None = None, pa
                 dbc_strict: bool = True, warn_after: float = 5.0,
                 status: Callable[[Replayer], None] | None = None, status_every: float = 0.5
                 ) -> ReplayResult:
-    """Listen to a live bus until ``stop`` is set, ``duration`` (wall s) passes, or Ctrl-C.
+    """Listen to a live bus until ``stop`` is set, ``duration`` (wall s) passes, Ctrl-C or SIGTERM.
 
-    The results are flushed in every case (a KeyboardInterrupt ends the loop cleanly), and the
-    FMU is closed on every path.
+    The results are flushed in every case (a KeyboardInterrupt, or the :class:`~wlbfmu.errors.Terminated`
+    the command line raises on SIGTERM, ends the loop cleanly: a monitor run as a service is
+    stopped with SIGTERM), and the FMU is closed on every path.
 
     Parameters
     ----------
@@ -348,7 +349,7 @@ def monitor_bus(bus, dbc, fmu: str | Path, maps: Sequence[str] | None = None, pa
                 rep.feed(msg)
                 if on_step is not None:
                     on_step(rep)
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, Terminated):  # Ctrl-C, or SIGTERM (a service's stop) via the CLI
             pass
         out = rep.finish()
         if not out.counts["read"]:  # no bus time exists: the silence in wall time

@@ -1,4 +1,4 @@
-"""``wlbfmu monitor``: a live CAN bus through the bearing FMU, until Ctrl-C."""
+"""``wlbfmu monitor``: a live CAN bus through the bearing FMU, until Ctrl-C or SIGTERM."""
 
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
     p = bridge_parser(
         sub, "monitor", help="watch a live CAN bus through the bearing FMU",
         description="Listen on a python-can interface, decode with a DBC, step the FMU on the "
-                    "frames' timestamps and report friction-noise risk; Ctrl-C ends it cleanly and "
-                    "writes the results.",
+                    "frames' timestamps and report friction-noise risk; Ctrl-C or SIGTERM ends it "
+                    "cleanly and writes the results.",
     )
     p.add_argument("--interface", required=True,
                    help="python-can interface: socketcan (Linux), udp_multicast (across processes on one "
