@@ -402,6 +402,32 @@ def test_realtime_pacing_follows_the_log_clock(bearing_fmu, frames):
     assert r.counts["read"] == len(part)
 
 
+def test_a_fast_realtime_replay_shows_every_alarm_line(bearing_fmu, tmp_path, capsys):
+    """The live view printed alarm events only when it was next called (at most every 0.5 s of
+    wall time); a replay that ends sooner lost the last ones. 3 s of log at 1000× real time, the
+    alarm coming on in the last second (20 r/min at 5000 N: unstable in the test FMU)."""
+    from .can_helpers import cli_args, rig_db, steady, write_log
+
+    db = rig_db()
+    frames = steady(db, 2.0, speed=400.0) + steady(db, 1.0, t0=2.0, speed=20.0)
+    path = write_log(tmp_path / "fast.asc", frames)
+    code = main(cli_args(path, bearing_fmu, "--realtime", "--speed-factor", "1000", "--json"))
+    assert code == 0
+    cap = capsys.readouterr()
+    alarms = json.loads(cap.out)["alarms"]
+    assert [a["event"] for a in alarms] == ["on"]  # the premise
+    assert len([line for line in cap.err.splitlines() if line.startswith("alarm ")]) == len(alarms)
+
+
+def test_speed_factor_without_realtime_is_refused(bearing_fmu, capsys):
+    """It was ignored without a word (the replay ran as fast as it could)."""
+    code = main(["replay", str(BLF), "--dbc", str(DBC), "--fmu", str(bearing_fmu), "--speed-factor", "10"])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "--speed-factor" in err
+    assert "--realtime" in err
+
+
 def test_missing_fmu_is_an_input_error(capsys, tmp_path):
     code = main(["replay", str(BLF), "--dbc", str(DBC), "--fmu", str(tmp_path / "none.fmu")])
     assert code == 2

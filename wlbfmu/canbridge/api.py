@@ -275,7 +275,10 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
                              f"blocks): its {len(frames)} frames were sorted by timestamp and replayed")
             replay_frames(frames, rep, progress, pace, status, status_every)
         _check_decoded(rep, log, decoder)
-        return rep.finish(getattr(source, "truncated", None), getattr(source, "read_error", None))
+        out = rep.finish(getattr(source, "truncated", None), getattr(source, "read_error", None))
+        if status is not None:  # the last events: a fast replay can end within one status_every
+            status(rep)
+        return out
     finally:
         runner.close()
 
@@ -352,6 +355,8 @@ def monitor_bus(bus, dbc, fmu: str | Path, maps: Sequence[str] | None = None, pa
         except (KeyboardInterrupt, Terminated):  # Ctrl-C, or SIGTERM (a service's stop) via the CLI
             pass
         out = rep.finish()
+        if status is not None:  # the events since the last call
+            status(rep)
         if not out.counts["read"]:  # no bus time exists: the silence in wall time
             out.not_watched = [{"start": 0.0, "end": time.monotonic() - start, "reason": "missing_input",
                                 "detail": "no frame received on the bus (wall time)"}]

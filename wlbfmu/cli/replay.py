@@ -18,7 +18,7 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
     )
     p.add_argument("log", metavar="LOG", help="CAN log file")
     p.add_argument("--realtime", action="store_true", help="follow the log's clock")
-    p.add_argument("--speed-factor", type=float, default=1.0, metavar="X",
+    p.add_argument("--speed-factor", type=float, metavar="X",
                    help="with --realtime: X times faster than real time (default 1)")
     p.set_defaults(run=run)
 
@@ -29,8 +29,12 @@ def run(args: argparse.Namespace) -> int:
 
     from ._common import output_folder, progress_ticker
 
-    if args.realtime and not args.speed_factor > 0:
-        raise InputError("--speed-factor", args.speed_factor, "a number > 0")
+    if args.speed_factor is not None and not args.realtime:  # it was ignored without a word
+        raise InputError("--speed-factor", args.speed_factor, "used with --realtime (without it the log "
+                         "is replayed as fast as it can be)")
+    pace = 1.0 if args.speed_factor is None else args.speed_factor
+    if args.realtime and not pace > 0:
+        raise InputError("--speed-factor", pace, "a number > 0")
     import_can(mf4=str(args.log).lower().endswith(".mf4"))
     if args.out:
         output_folder(args.out)  # before the replay: a folder it cannot write loses no run
@@ -38,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
         bus = open_bus(*parse_bus(args.publish), name="publish") if args.publish else None
         try:
             result = replay_log(args.log, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
-                                publish=bus, pace=args.speed_factor if args.realtime else None,
+                                publish=bus, pace=pace if args.realtime else None,
                                 progress=None if args.realtime else progress_ticker("replay"),
                                 dbc_strict=args.dbc_strict, status=live_view(args) if args.realtime else None)
         finally:
