@@ -1,9 +1,19 @@
-"""Replay results to files: CSV, MF4 (asammdf), JSON summary and PNG (one job: writing)."""
+"""Replay results to files: CSV, MF4 (asammdf), JSON summary and PNG (one job: writing).
+
+Each file is written under a temporary name in its folder and renamed into place, and
+:func:`write_outputs` writes a run's set of files holding a lock on the folder: two runs given
+one ``--out`` at once left files interleaved from both (invalid JSON, a CSV of one run beside the
+summary of the other). Now every file is whole, and the set is the last run's.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
+import os
+import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -15,7 +25,62 @@ from ..fmu.runner import OUTPUTS
 if TYPE_CHECKING:
     from .result import ReplayResult
 
-__all__ = ["write_csv", "write_mf4", "write_plot", "write_summary"]
+__all__ = ["write_csv", "write_mf4", "write_outputs", "write_plot", "write_summary"]
+
+
+@contextlib.contextmanager
+def _atomic(path: Path) -> Iterator[Path]:
+    """A temporary path beside ``path`` (same suffix: writers pick the format by it), renamed onto
+    ``path`` when the block ends without error and removed otherwise."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=f".partial{path.suffix}")
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.replace(tmp_path, path)
+    finally:
+        tmp_path.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def _folder_lock(folder: Path) -> Iterator[None]:
+    """Hold an exclusive lock on ``folder`` itself (POSIX ``flock`` on the directory: no lock file
+    is left behind). Where there is none, each file is still written whole by :func:`_atomic`."""
+    try:
+        import fcntl
+    except ImportError:  # Windows
+        yield
+        return
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def write_outputs(result: ReplayResult, folder: str | Path, *, mf4: bool = False, title: str = "",
+                  extra: dict | None = None) -> dict[str, str]:
+    """Write ``replay.csv``, ``replay.mf4`` (with ``mf4``), ``replay.png`` and ``summary.json``
+    into ``folder`` as one set (see the module's docstring).
+
+    Returns
+    -------
+    dict
+        ``{"csv", "png", "summary"[, "mf4"]}``: the paths written, as strings; the summary carries
+        them and ``extra``.
+    """
+    folder = Path(folder)
+    paths = {"csv": folder / "replay.csv", **({"mf4": folder / "replay.mf4"} if mf4 else {}),
+             "png": folder / "replay.png", "summary": folder / "summary.json"}
+    written = {k: str(p) for k, p in paths.items()}
+    with _folder_lock(folder):
+        write_csv(result, paths["csv"])
+        if mf4:
+            write_mf4(result, paths["mf4"])
+        write_plot(result, paths["png"], title=title)
+        write_summary(result, paths["summary"], {**(extra or {}), **written})
+    return written
 
 
 def _unit(name: str) -> str:
@@ -29,7 +94,7 @@ def write_csv(result: ReplayResult, path: str | Path) -> Path:
     FMU's units (flags as 0/1)."""
     path = Path(path)
     inputs = [f"{name}_{_unit(name).lower()}" for name in ("W", "n")]
-    with path.open("w", newline="") as fh:
+    with _atomic(path) as tmp, tmp.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["t_s", *inputs, *OUTPUTS])
         cols = [result.outputs[n] for n in OUTPUTS]
@@ -64,13 +129,16 @@ def write_mf4(result: ReplayResult, path: str | Path) -> Path:
     mdf = MDF(version="4.10")
     mdf.append(signals, comment="wlbfmu replay: bearing FMU outputs on the log's time base")
     path = Path(path)
-    mdf.save(path, overwrite=True)
+    with _atomic(path) as tmp:
+        mdf.save(tmp, overwrite=True)
     return path
 
 
 def write_summary(result: ReplayResult, path: str | Path, extra: dict | None = None) -> Path:
     path = Path(path)
-    path.write_text(json.dumps({**result.summary(), **(extra or {})}, indent=1, allow_nan=False))
+    text = json.dumps({**result.summary(), **(extra or {})}, indent=1, allow_nan=False)
+    with _atomic(path) as tmp:
+        tmp.write_text(text)
     return path
 
 
@@ -108,5 +176,6 @@ def write_plot(result: ReplayResult, path: str | Path, title: str = "") -> Path:
     axs[0].set_title((title + "\n" if title else "") + legend, fontsize=9)
     fig.tight_layout()
     path = Path(path)
-    fig.savefig(path, dpi=110)
+    with _atomic(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     return path

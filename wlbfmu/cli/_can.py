@@ -136,17 +136,11 @@ def flagged(exc):
 
 def report(result, args: argparse.Namespace, source: str) -> int:
     """Write the outputs (when --out) and print the summary."""
-    from wlbfmu.canbridge.replay import write_csv, write_mf4, write_plot, write_summary
+    from wlbfmu.canbridge.outputs import write_outputs
 
     extra: dict[str, Any] = {"source": source}
     if args.out:
-        out = output_folder(args.out)
-        extra["csv"] = str(write_csv(result, out / "replay.csv"))
-        if args.mf4:
-            extra["mf4"] = str(write_mf4(result, out / "replay.mf4"))
-        extra["png"] = str(write_plot(result, out / "replay.png", title=source))
-        extra["summary"] = str(out / "summary.json")
-        write_summary(result, out / "summary.json", extra)
+        extra.update(write_outputs(result, output_folder(args.out), mf4=args.mf4, title=source, extra=extra))
     s = {**result.summary(), **extra}
     status = 0 if result.watched_fully else EXIT_NOT_WATCHED
     if args.json:
