@@ -526,10 +526,35 @@ def _record(bearing: Bearing, op: OperatingPoint, st: FilmState, it: int, film_i
     contact = float(np.linalg.norm(fc))
     frac = contact / op.load
     sol = st.solution()
+    p_c_max = float(sol.p_c.max())
     return Equilibrium(
         position=x.copy(), eccentricity=float(np.hypot(*x) / C), attitude=float(math.atan2(x[1], x[0])),
         film=sol, h_min=float(sol.h.min()), contact_load=contact, contact_fraction=frac,
-        max_contact_pressure=float(sol.p_c.max()), max_film_pressure=float(sol.p_h.max()),
+        max_contact_pressure=p_c_max, max_film_pressure=float(sol.p_h.max()),
         regime=bearing.regime.classify(frac), iterations=it, reynolds_iterations=film_its,
-        residual=res, success=success,
+        residual=res, success=success, notes=validity_notes(bearing, p_c_max),
     )
+
+
+def validity_notes(bearing: Bearing, max_contact_pressure: float) -> tuple[str, ...]:
+    """Where a converged equilibrium lies outside the model's assumptions.
+
+    The nominal contact pressure is the hardness times the real contact-area fraction where the
+    summits are fully plastic (Kogut–Etsion: P = 2π β H ω on an area 2π β ω), and less than that
+    where they are elastic (mean pressure below H). A nominal pressure p_c ≥ H_B therefore
+    means a real contact area at least the whole nominal area: the rough surface is flattened,
+    and the Greenwood–Williamson statistics (sparse, independent summits; docs/model.md §6) no
+    longer describe it. The solve may still converge there, e.g. with a bearing so short that
+    the film carries nothing (``geometry.length = 1e-6`` m: e/C = 17, p_c = 46 GPa).
+
+    Returns
+    -------
+    tuple of str
+        One sentence per violated assumption, with the numbers (empty: none).
+    """
+    H = bearing.bush.hardness
+    if max_contact_pressure >= H:
+        return (f"the contact pressure ({max_contact_pressure:.3g} Pa) is at or above the bush hardness "
+                f"({H:.3g} Pa): the real contact area would be the whole nominal area, outside the "
+                "rough-contact model (Greenwood-Williamson), so the result is not a prediction",)
+    return ()

@@ -100,6 +100,9 @@ class Equilibrium:
     residual : float
         |film + contact + load| / W at the end.
     success : bool
+    notes : tuple of str
+        Where the converged result lies outside the model's assumptions (empty: nowhere): a
+        contact pressure at or above the hardness H_B (:func:`solver.equilibrium.validity_notes`).
     """
 
     position: np.ndarray
@@ -116,6 +119,7 @@ class Equilibrium:
     reynolds_iterations: int
     residual: float
     success: bool
+    notes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)

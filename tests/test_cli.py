@@ -25,7 +25,7 @@ POINT_KEYS = {
     "load", "speed_rpm", "eccentricity", "attitude_deg", "h_min", "contact_load", "contact_fraction",
     "max_contact_pressure", "max_film_pressure", "film_force", "k", "b", "k_c", "regime", "converged",
     "iterations", "reynolds_iterations", "residual", "seconds", "units",
-    "mu", "eigenvalues", "lambda_max", "frequency_hz", "stable", "viscous_friction",
+    "mu", "eigenvalues", "lambda_max", "frequency_hz", "stable", "viscous_friction", "notes",
 }
 #: The paper's Table 3 case, the defaults of ``wlbfmu point``.
 DEFAULT_LOAD, DEFAULT_SPEED = 2500.0, 400.0

@@ -272,3 +272,18 @@ def test_ctrl_c_cancels_the_queued_work(tmp_path: Path) -> None:
 CANCEL_WITHIN_S = 10.0
 #: Time for the map's two worker processes to start and take work [s].
 WORKERS_STARTED_S = 4.0
+
+
+def test_a_bearing_too_short_to_carry_a_film_is_flagged(capsys) -> None:
+    """``geometry.length = 1e-6`` m converged at e/C = 17 with 46 GPa of contact pressure and no
+    word. A nominal contact pressure cannot exceed the hardness (it is H times the real contact
+    area fraction for fully plastic summits, Kogut–Etsion): the result carries a note saying so."""
+    assert main(["point", *COARSE, "--set", "geometry.length=1e-6", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["max_contact_pressure"] > 0.12e9  # the premise: above the table1 bush's hardness
+    (note,) = d["notes"]
+    assert "hardness" in note
+    assert main(["point", *COARSE, "--set", "geometry.length=1e-6"]) == 0
+    assert "NOTE: the contact pressure" in capsys.readouterr().out
+    assert main(["point", *COARSE, "--load", "8000", "--speed", "10", "--json"]) == 0  # boundary lubrication
+    assert json.loads(capsys.readouterr().out)["notes"] == []

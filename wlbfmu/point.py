@@ -146,9 +146,10 @@ def point_to_dict(result: PointResult, modes: Modes | None = None, mu: float | N
     Returns
     -------
     dict
-        Keys of :data:`POINT_UNITS` plus ``regime``, ``converged``, ``stable`` (with ``modes``)
-        and ``units`` (the unit of each numeric key). 2×2 matrices are ``[[ξξ, ξκ], [κξ, κκ]]``;
-        ``film_force`` is ``[ξ, κ]``.
+        Keys of :data:`POINT_UNITS` plus ``regime``, ``converged``, ``notes`` (where the result
+        lies outside the model's assumptions: :attr:`solver.results.Equilibrium.notes`),
+        ``stable`` (with ``modes``) and ``units`` (the unit of each numeric key). 2×2 matrices
+        are ``[[ξξ, ξκ], [κξ, κκ]]``; ``film_force`` is ``[ξ, κ]``.
         Non-finite numbers become ``None``.
     """
     check_type("result", result, PointResult, "a PointResult (wlbfmu.operating_point)")
@@ -174,6 +175,7 @@ def point_to_dict(result: PointResult, modes: Modes | None = None, mu: float | N
         "reynolds_iterations": int(eq.reynolds_iterations),
         "residual": _num(eq.residual),
         "seconds": _num(result.seconds),
+        "notes": list(eq.notes),
     }
     if modes is not None:
         d.update(modes_to_dict(modes, math.nan if mu is None else mu))

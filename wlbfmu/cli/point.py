@@ -94,4 +94,5 @@ def summary(d: dict[str, Any]) -> str:
     width = max(len(label) for label, _, _ in rows)
     head = f"operating point: W = {fmt(d['load'])} N, n = {fmt(d['speed_rpm'])} r/min"
     body = [f"  {label:<{width}}  {value:<22} {unit}".rstrip() for label, value, unit in rows]
-    return "\n".join([head, *body])
+    notes = [f"  NOTE: {note}" for note in d.get("notes", ())]
+    return "\n".join([head, *body, *notes])
