@@ -18,6 +18,7 @@ module              owns
 ``film_ifm``        the film solve with the influence bush (Newton–Krylov)
 ``linesearch``      the film Newton's line search, shared by both film solves
 ``sparse_lu``       the Reynolds Jacobian's sparse LU, its fill-reducing order once per grid
+``start``           the equilibrium search's starts: short-bearing and dry-contact positions
 ``equilibrium``     the journal position where film and contact carry the load
 ``coefficients``    film stiffness and damping (Eq. 5–9)
 ``stability``       the 3-DOF model and its eigenvalues (Eq. 31–37)

@@ -150,8 +150,8 @@ def test_dry_contact_start_carries_the_load():
     contact force is the bush's own), to the start's position tolerance DRY_XTOL × C times the
     contact stiffness k_c at that position.
     """
-    from solver.equilibrium import DRY_XTOL, dry_contact_guess
     from solver.reynolds import FilmProblem
+    from solver.start import DRY_XTOL, dry_contact_guess
     from wlbfmu.config import load_config
 
     bearing = load_config(preset="rig", overrides={"bush.deformation": "winkler"})

@@ -270,7 +270,7 @@ def test_land_at_the_gap_floor_carries_a_smooth_couette_content():
     at groove edges excluded."""
     from solver import _film_jit as fj
     from solver import flow_factors as ff
-    from solver.equilibrium import dry_contact_guess
+    from solver.start import dry_contact_guess
     from wlbfmu.config import load_config
 
     bearing = load_config(preset="rig")
