@@ -234,7 +234,7 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
                params: dict | None = None, settings: ReplaySettings | None = None, publish=None,
                pace: float | None = None, progress: Callable[[int, float], None] | None = None,
                dbc_strict: bool = True, status: Callable[[Replayer], None] | None = None,
-               status_every: float = 0.5) -> ReplayResult:
+               status_every: float = 0.5, channel: str | None = None) -> ReplayResult:
     """Replay a log file through the FMU.
 
     Parameters
@@ -258,19 +258,21 @@ def replay_log(log: str | Path, dbc, fmu: str | Path, maps: Sequence[str] | None
         cantools' strict DBC checks (see :func:`load_dbc`).
     status : callable(Replayer), optional
         Called at most every ``status_every`` [s] of wall time (a live view with ``pace``).
+    channel : str, optional
+        Only the frames of this channel (see :class:`~wlbfmu.canbridge.replay.Replayer`).
     """
     runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None, dbc_strict)
     source = LogSource(log) if isinstance(log, str | Path) else log
     send = publish.send if publish is not None else None
     try:
         again = isinstance(source, LogSource | Sequence)  # can be read a second time
-        rep = Replayer(decoder, runner, settings, send, result, reorder=again)
+        rep = Replayer(decoder, runner, settings, send, result, reorder=again, channel=channel)
         replay_frames(source, rep, progress, pace, status, status_every)
         if rep.block_ordered:  # written by blocks: again from the start, in timestamp order
             runner.close()
             runner = FmuRunner(fmu, fmu_params(params))
             frames = sorted(source, key=lambda m: m.timestamp)  # stable: the log's order at equal times
-            rep = Replayer(decoder, runner, settings, send, result)
+            rep = Replayer(decoder, runner, settings, send, result, channel=channel)
             rep.reordered = (f"{BLOCK_RUN} or more frames in a row went back in time (a log written by "
                              f"blocks): its {len(frames)} frames were sorted by timestamp and replayed")
             replay_frames(frames, rep, progress, pace, status, status_every)
@@ -299,8 +301,8 @@ def monitor_bus(bus, dbc, fmu: str | Path, maps: Sequence[str] | None = None, pa
                 settings: ReplaySettings | None = None, publish=None, stop: threading.Event | None = None,
                 duration: float | None = None, on_step: Callable[[Replayer], None] | None = None,
                 dbc_strict: bool = True, warn_after: float = 5.0,
-                status: Callable[[Replayer], None] | None = None, status_every: float = 0.5
-                ) -> ReplayResult:
+                status: Callable[[Replayer], None] | None = None, status_every: float = 0.5,
+                channel: str | None = None) -> ReplayResult:
     """Listen to a live bus until ``stop`` is set, ``duration`` (wall s) passes, Ctrl-C or SIGTERM.
 
     The results are flushed in every case (a KeyboardInterrupt, or the :class:`~wlbfmu.errors.Terminated`
@@ -322,13 +324,17 @@ def monitor_bus(bus, dbc, fmu: str | Path, maps: Sequence[str] | None = None, pa
         Called at most every ``status_every`` [s] of wall time, with or without frames (live view).
     on_step : callable(Replayer), optional
         Called after every frame.
+    channel : str, optional
+        Only the frames of this channel, for a bus object that carries several (see
+        :class:`~wlbfmu.canbridge.replay.Replayer`).
     """
     import time
 
     runner, decoder, result = prepare(dbc, maps, fmu, params, publish is not None, dbc_strict)
     own = None if result is None else (result.frame_id, bool(result.is_extended_frame))
     try:
-        rep = Replayer(decoder, runner, settings, publish.send if publish is not None else None, result)
+        rep = Replayer(decoder, runner, settings, publish.send if publish is not None else None, result,
+                       channel=channel)
         start = last_frame = next_status = time.monotonic()
         end = None if duration is None else start + duration
         warned = False

@@ -21,8 +21,9 @@ SKIP_REASONS = (
     "remote_frame",  # a remote transmission request: no data
     "unknown_id",  # an arbitration ID the DBC does not define
     "unmapped",  # in the DBC, but no mapped signal in it (or on its multiplexer page): not an error
-    "malformed",  # shorter than the DBC's length for that message
+    "malformed",  # shorter than the DBC's length for that message, or its bytes do not match its DLC
     "decode_error",  # cantools could not decode it, or a mapped signal is not a finite number
+    "other_channel",  # on another channel than the one chosen (``channel``)
     "time_reversal",  # its timestamp jumps back before the last accepted frame
     "time_glitch",  # its timestamp alone jumps forward by more than a gap (the next frame comes back)
 )
@@ -99,6 +100,10 @@ class FrameDecoder:
         if not maps:
             return Decoded("unmapped", {})
         data = bytes(msg.data)
+        if not msg.is_fd and len(data) != min(msg.dlc, 8):
+            # Classic CAN carries min(DLC, 8) bytes (DLC 9–15 mean 8). Anything else is a damaged
+            # record: a CSV of hex bytes read as python-can's base64 gives 12 bytes for DLC 8.
+            return Decoded("malformed", {}, f"{message.name}: {len(data)} data bytes for DLC {msg.dlc}")
         if len(data) < message.length:
             return Decoded("malformed", {}, f"{message.name}: {len(data)} bytes, expected {message.length}")
         try:

@@ -126,10 +126,16 @@ class Replayer:
     reorder : bool
         The source can be read again in timestamp order: on :data:`BLOCK_RUN` frames in a row
         going back in time, set :attr:`block_ordered` and stop taking frames.
+    channel : str, optional
+        Take only the frames of this channel (``str(msg.channel)``, as python-can reads it), the
+        others counted as ``other_channel``. Without it the mapped messages must all come on one
+        channel: a log of two buses carrying the same IDs is refused (:class:`InputError` naming
+        ``channel`` and the channels found), since their values would be mixed into one input.
     """
 
     def __init__(self, decoder: FrameDecoder, runner: FmuRunner, settings: ReplaySettings | None = None,
-                 publish: Callable[[Any], None] | None = None, result=None, reorder: bool = False) -> None:
+                 publish: Callable[[Any], None] | None = None, result=None, reorder: bool = False,
+                 channel: str | None = None) -> None:
         self.decoder = decoder
         self.runner = runner
         self.s = settings or ReplaySettings()
@@ -164,6 +170,8 @@ class Replayer:
         self._pending = None  # (t, msg): a frame that jumped forward, until the next one says why
         self._back_run = 0  # frames in a row that went back in time
         self.reorder = reorder
+        self.channel = channel
+        self._channels: set = set()  # channels of the frames that gave input values
         self.block_ordered = False
         self.reordered: str | None = None
 
@@ -171,6 +179,9 @@ class Replayer:
     def feed(self, msg) -> None:
         """Process one ``can.Message``."""
         self.counts["read"] += 1
+        if self.channel is not None and str(getattr(msg, "channel", None)) != self.channel:
+            self.counts["other_channel"] += 1
+            return
         if self.t0 is None:
             self.t0 = float(msg.timestamp)
         t = float(msg.timestamp) - self.t0
@@ -201,6 +212,7 @@ class Replayer:
             self.counts[d.reason] += 1
             self.last_t = max(self.last_t, t)
             return
+        self._one_channel(msg)
         self.counts["decoded"] += 1
         self.advance_to(t)
         self.last_t = t
@@ -216,6 +228,20 @@ class Replayer:
             self._first.setdefault(name, t)
         if self.sim_start is None and all(i in self.held for i in self.inputs):
             self.sim_start = t
+
+    def _one_channel(self, msg) -> None:
+        """Refuse input values from a second channel when no ``channel`` was chosen."""
+        ch = getattr(msg, "channel", None)
+        if ch in self._channels:
+            return
+        self._channels.add(ch)
+        if self.channel is None and len(self._channels) > 1:
+            from ..errors import InputError
+
+            found = ", ".join(sorted(repr(c) for c in self._channels))
+            raise InputError("channel", "not given", f"one, since the mapped messages come on channels "
+                             f"{found} (as python-can numbers them: .asc and .blf from 0, .trc from 1, "
+                             "candump by name): their values would be mixed into one input")
 
     # -- stepping -------------------------------------------------------------------------------
     def advance_to(self, t: float) -> None:

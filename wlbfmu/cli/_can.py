@@ -29,7 +29,8 @@ FLAGS = {"log": "LOG", "dbc": "--dbc", "fmu": "--fmu", "maps": "--map", "params"
          "publish": "--publish", "bus": "--interface/--channel", "settings.step": "--step",
          "settings.filter": "--filter", "settings.hysteresis": "--hysteresis",
          "settings.input_timeout": "--input-timeout", "step": "--step", "filter": "--filter",
-         "hysteresis": "--hysteresis", "input_timeout": "--input-timeout", "pace": "--speed-factor"}
+         "hysteresis": "--hysteresis", "input_timeout": "--input-timeout", "pace": "--speed-factor",
+         "channel": "--source-channel"}
 
 
 def bridge_parser(sub: Any, name: str, help: str, description: str) -> argparse.ArgumentParser:
@@ -61,6 +62,10 @@ def bridge_options() -> argparse.ArgumentParser:
                    help="alarm on above +h, off below -h of lambda_max [1/s] (default 0.5)")
     g.add_argument("--input-timeout", type=float, default=0.5, metavar="S",
                    help="an input older than this is missing and the time is not watched [s] (default 0.5)")
+    g.add_argument("--source-channel", metavar="CH",
+                   help="take only the frames of this channel of a log or bus of several, as python-can "
+                        "reads it: .asc and .blf count from 0 (Vector's channel 1 is 0), .trc from 1, "
+                        "candump by name (can0); without it the mapped messages must all come on one")
     g.add_argument("--publish", metavar="INTERFACE:CHANNEL",
                    help="send BearingStatus result frames on this bus, e.g. virtual:results")
     g.add_argument("--out", metavar="DIR", help="folder for replay.csv, replay.png and summary.json")

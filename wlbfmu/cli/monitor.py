@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
             view = live_view(args)
             result = monitor_bus(bus, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
                                  publish=out_bus, duration=args.duration, dbc_strict=args.dbc_strict,
-                                 status=view, status_every=0.5)
+                                 channel=args.source_channel, status=view, status_every=0.5)
     except InputError as exc:
         raise flagged(exc) from None
     return report(result, args, f"{args.interface}:{args.channel}")

@@ -44,7 +44,8 @@ def run(args: argparse.Namespace) -> int:
             result = replay_log(args.log, args.dbc, args.fmu, args.maps, params(args.params), settings(args),
                                 publish=bus, pace=pace if args.realtime else None,
                                 progress=None if args.realtime else progress_ticker("replay"),
-                                dbc_strict=args.dbc_strict, status=live_view(args) if args.realtime else None)
+                                dbc_strict=args.dbc_strict, channel=args.source_channel,
+                                status=live_view(args) if args.realtime else None)
         finally:
             if bus is not None:
                 bus.shutdown()
