@@ -44,6 +44,7 @@ _BASE = __name__.removesuffix("_impl")
 rt = importlib.import_module(_BASE + "_runtime")
 iface = importlib.import_module(_BASE + "_interface")
 states = importlib.import_module(_BASE + "_states")
+numerics = importlib.import_module(_BASE + "_numerics")
 #: Operating tables read in this process: {(path, mtime): RuntimeTable}; read-only once built,
 #: so instances share them (an instantiation then costs no file read or slope computation).
 _TABLES: dict = {}
@@ -56,8 +57,10 @@ _ZERO = {"Real": 0.0, "Integer": 0, "Boolean": False}
 CHECKED = iface.checked()
 #: The Real outputs, in value-reference order: 9 of the motion, q, then the algebraic ones.
 REAL_OUTPUTS = iface.outputs("Real")
+#: Integer parameters checked with them: (name, lowest, highest) value.
+CHECKED_INTEGERS = iface.checked_integers()
 #: The checked parameters of an instance as one tuple (compared at every step).
-_PARAMETERS = operator.attrgetter(*(name for name, _, _ in CHECKED[2:]))
+_PARAMETERS = operator.attrgetter(*(name for name, _, _ in CHECKED[2:] + CHECKED_INTEGERS))
 _NUMBER = (float, int)
 assert REAL_OUTPUTS[:10] == ("xi", "kappa", "zeta", "v_xi", "v_kappa", "v_zeta", "a_xi", "a_kappa", "a_zeta",
                             "q"), "the interface and the slave disagree on the motion outputs"
@@ -139,6 +142,13 @@ class WlbfmuBearing(Fmi2Slave):
             v = getattr(self, name)
             if not (isinstance(v, _NUMBER) and math.isfinite(v) and lo <= v <= hi):
                 return f"{name} = {v!r} is invalid: expected a finite number in [{lo:g}, {hi:g}]"
+        for name, lo, hi in CHECKED_INTEGERS:  # setInteger takes any 32-bit value
+            v = getattr(self, name)
+            if not (isinstance(v, int) and lo <= v <= hi):
+                return f"{name} = {v!r} is invalid: expected an integer in [{lo}, {hi}]"
+        problem = numerics.record_problem(self.excitation_period)  # in range, yet between two samples
+        if problem:
+            return problem
         if self._runtime is None:
             return f"the operating table {TABLE_FILE} is missing from the FMU resources"
         return ""
@@ -474,13 +484,14 @@ class WlbfmuBearing(Fmi2Slave):
         state = dict(state)
         z = state.pop("_z", None)
         state.pop("_held", None)
-        mode = state.pop("_mode")
+        # A state restores values, not the calling sequence: the importer is where it is (a
+        # state saved in initialization mode, restored in step mode, left every doStep refused
+        # with no legal call out; fmi2Terminate is final).
+        state.pop("_mode")
         for v in iface.VARIABLES:
             if v.type == "Real":
                 state[v.name] = float(state[v.name])
         super()._set_fmu_state(state)
-        if self._mode != "terminated":  # fmi2Terminate is final: a state restores values, not the mode
-            self._mode = mode
         self._restore_refused = False
         self._real_setters = None
         self._checked = None

@@ -260,3 +260,70 @@ def test_outputs_not_computable_in_initialisation_mode_say_so(slave, name, value
     assert not slave.get("stable")
     assert any(status == 3 and "not computed" in msg and name in msg for status, msg in slave.log)
     assert not _step(slave, 0.0, 1e-3)
+
+
+# --- items found by driving the FMU as importers do -------------------------------------------------
+
+
+def test_out_of_range_is_not_hidden_by_the_update_tolerance(slave):
+    """With update_tolerance 0.05 a load 2.5 % beyond the table's top (8000 N) kept the held
+    in-table point: out_of_range read false and no warning came, the run looking watched."""
+    slave.start(update_tolerance=0.05)
+    slave.set(W=7900.0, n=400.0)
+    assert _step(slave, 0.0, 1e-3)
+    assert not slave.get("out_of_range")
+    slave.set(W=8100.0)  # within 5 % of 7900 N, outside the table
+    assert _step(slave, 1e-3, 1e-3)
+    assert slave.get("out_of_range")
+    slave.set(W=7950.0)  # back inside, within 5 % of 8100 N
+    assert _step(slave, 2e-3, 1e-3)
+    assert not slave.get("out_of_range")
+
+
+def test_seed_outside_its_range_is_refused_by_name(slave):
+    """seed = −1 (declared minimum 0) passed, then every step failed with numpy's "expected
+    non-negative integer", naming neither the variable nor its range."""
+    slave.start(seed=-1)
+    assert not _step(slave, 0.0, 1e-3)
+    assert any("seed = -1" in m and "[0, 2147483647]" in m for m in _errors(slave))
+
+
+@pytest.mark.parametrize("period", [0.00105, 0.33333])
+def test_an_excitation_period_between_two_samples_is_refused_by_name(slave, period):
+    """Inside the declared range, but not a whole number of 0.1 ms samples: every step was
+    refused with "rate·duration = 10.5 must be a whole number", not naming the parameter."""
+    slave.start(excitation_period=period)
+    assert not _step(slave, 0.0, 1e-3)
+    assert any("excitation_period" in m and "0.1 ms" in m for m in _errors(slave))
+
+
+def test_a_state_saved_with_a_nan_input_is_restored(slave):
+    """The FMU's own state, saved while W held NaN (set by the importer; its steps are refused),
+    was refused on restore, and the master could not go on from it."""
+    slave.start()
+    slave.set(W=2500.0, n=400.0)
+    assert _step(slave, 0.0, 1e-3)
+    slave.set(W=math.nan)
+    state = slave.fmu.getFMUState()
+    assert not _step(slave, 1e-3, 1e-3)  # NaN is refused at the step
+    before = len(_errors(slave))
+    slave.fmu.setFMUState(state)
+    assert not any("refused" in m and "SetFMUstate" in m for m in _errors(slave)[before:])
+    slave.set(W=2500.0)
+    assert _step(slave, 1e-3, 1e-3)
+
+
+def test_a_state_saved_in_initialisation_mode_restores_in_step_mode(slave):
+    """The natural "initial state" checkpoint: restored after exitInitializationMode it put the
+    instance back into initialisation mode, where every doStep is refused and FMI gives the
+    master no legal call out."""
+    slave.fmu.setupExperiment(startTime=0.0)
+    slave.fmu.enterInitializationMode()
+    slave.set(W=2500.0, n=400.0)
+    state = slave.fmu.getFMUState()
+    slave.fmu.exitInitializationMode()
+    assert _step(slave, 0.0, 1e-3)
+    first = slave.get("xi", "v_zeta")
+    slave.fmu.setFMUState(state)
+    assert _step(slave, 0.0, 1e-3)
+    assert slave.get("xi", "v_zeta") == first

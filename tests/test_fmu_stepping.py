@@ -74,6 +74,18 @@ def test_an_off_grid_long_step_equals_the_split_steps():
     np.testing.assert_allclose(a.z, b.z, rtol=0, atol=PERIOD_RTOL * np.abs(b.z).max())
 
 
+def test_steps_of_1_3_samples_split_at_the_one_sample_inside():
+    """100 steps of 0.13 ms (1.3 samples of 0.1 ms) = 130 samples on the grid. A step such as
+    [1.3, 2.6] samples holds one sample (2) strictly inside, where q(t) has a kink; it was taken
+    as one linear piece, 3.7 % of the bush velocity's peak off over the run."""
+    a, b = _runtime(0.01), _runtime(0.01)
+    h = 1.3 / a.excitation.rate
+    for k in range(100):
+        a.advance(k * h, h, 1.0)
+    b._on_grid(0, 130, 1.0)  # checked against sample-by-sample stepping above
+    np.testing.assert_allclose(a.z, b.z, rtol=0, atol=PERIOD_RTOL * np.abs(b.z).max())
+
+
 def test_memoised_fused_steps_are_the_recomputed_ones_bit_for_bit():
     """The forced part of a fused step is memoised per start sample: three record periods of 1 ms
     steps give the same bits as recomputing it at every step (what a rollback relies on), and

@@ -89,7 +89,10 @@ VARIABLES: tuple[Variable, ...] = (
     _par("delta", None, "bush support damping ratio [-] (c_s = 2 delta sqrt(k_s m_b))", 0.0, 10.0,
          start=0.01),
     _par("excitation_scale", None, "factor on the asperity excitation q(t) [-]", 0.0, 1e6, "tunable", 1.0),
-    _par("excitation_period", "s", "length of the periodic q(t) record [s]", 1e-3, 1e4, start=2.0),
+    # At most 100 s: a record of 1e4 s took 5.8 GB before the first step (its 1e8 samples and
+    # their FFT) and 13 GB more for a long step; 100 s resolves q(t) to 0.01 Hz.
+    _par("excitation_period", "s", "length of the periodic q(t) record [s], a whole number of its 0.1 ms "
+         "samples", 1e-3, 100.0, start=2.0),
     _par("saturation_limit", "m",
          "bound on |xi|, |kappa|, |zeta| of the linear model [m] (0: radial clearance)", 0.0, 1.0, start=0.0),
     _par("update_tolerance", None, "relative change of W or n that triggers a new operating point [-] "
@@ -144,6 +147,12 @@ def by_name() -> dict[str, Variable]:
 def outputs(kind: str | None = None) -> tuple[str, ...]:
     """Names of the outputs (of one type when ``kind`` is given), in value-reference order."""
     return tuple(v.name for v in VARIABLES if v.causality == "output" and kind in (None, v.type))
+
+
+def checked_integers() -> tuple[tuple[str, int, int], ...]:
+    """(name, low, high) of the Integer inputs and parameters with a range."""
+    return tuple((v.name, int(v.low), int(v.high)) for v in VARIABLES
+                 if v.type == "Integer" and v.causality in ("input", "parameter") and v.low is not None)
 
 
 def checked() -> tuple[tuple[str, float, float], ...]:

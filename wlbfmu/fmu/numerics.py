@@ -122,6 +122,20 @@ def power(P: np.ndarray, k: int) -> np.ndarray:
 # --- the asperity excitation, the same construction as solver.excitation --------------------
 
 
+#: Sample rate of the q(t) record [Hz] (Table 2's excitation up to its 5 kHz cut-off).
+EXCITATION_RATE = 10e3
+
+
+def record_problem(duration: float, rate: float = EXCITATION_RATE) -> str:
+    """Why a q(t) record of ``duration`` [s] cannot be built ("" when it can): it must hold a
+    whole number (≥ 4) of samples at ``rate`` [Hz]."""
+    n = round(rate * duration)
+    if n < 4 or abs(n - rate * duration) > 1e-6 * n:
+        return (f"excitation_period = {duration!r} s is invalid: expected a whole number (at least 4) of "
+                f"samples of {1e3 / rate:g} ms (rate · period = {rate * duration!r})")
+    return ""
+
+
 class Excitation:
     """q(t) from the FRA PSD, periodic with the record length; seeded, reproducible.
 
@@ -129,11 +143,13 @@ class Excitation:
     from ``numpy.random.default_rng(seed)``; Ω in Hz **[A]**.
     """
 
-    def __init__(self, seed: int = 0, duration: float = 2.0, rate: float = 10e3, gamma1: float = 0.25,
-                 roughness_coefficient: float = 5.0e-14, cutoff: float = 5000.0) -> None:
+    def __init__(self, seed: int = 0, duration: float = 2.0, rate: float = EXCITATION_RATE,
+                 gamma1: float = 0.25, roughness_coefficient: float = 5.0e-14,
+                 cutoff: float = 5000.0) -> None:
+        problem = record_problem(duration, rate)
+        if problem:
+            raise ValueError(problem)
         n = round(rate * duration)
-        if n < 4 or abs(n - rate * duration) > 1e-6 * n:
-            raise ValueError(f"excitation: rate·duration = {rate * duration!r} must be a whole number ≥ 4")
         self.rate, self.duration, self.n = float(rate), float(duration), n
         T = n / rate
         k = np.arange(1, (n + 1) // 2)

@@ -98,6 +98,10 @@ class RuntimeTable:
     def speed_range(self) -> tuple[float, float]:
         return float(self.speeds[0]), float(self.speeds[-1])
 
+    def contains(self, load: float, speed: float) -> bool:
+        """Whether (W [N], ω [rad/s]) lies inside the table (not clamped to its edge)."""
+        return bool(self.loads[0] <= load <= self.loads[-1] and self.speeds[0] <= speed <= self.speeds[-1])
+
     def evaluate(self, load: float, speed: float) -> OperatingState:
         """Interpolated state at (W [N], ω [rad/s]); outside the table, at the nearest edge."""
         w = min(max(load, self.loads[0]), self.loads[-1])

@@ -120,16 +120,19 @@ class BearingRuntime:
 
         ``tolerance`` [-]: keep the cached operating point while W and ω each stay within this
         relative distance of the point it was computed at (the dynamics parameters must match
-        exactly). Sensor noise then does not force a new interpolation, eigen-analysis and
-        discretisation at every step; 0 recomputes on any change. ``hold=False`` evaluates a
-        point without making it the held one (reading outputs must not change the next step).
+        exactly), and on the same side of the table's edge. Sensor noise then does not force a
+        new interpolation, eigen-analysis and discretisation at every step; 0 recomputes on any
+        change. (Held across the edge, inputs that left the table read ``out_of_range`` false.)
+        ``hold=False`` evaluates a point without making it the held one (reading outputs must
+        not change the next step).
         """
         key = (load, speed, mj, mb, ks, delta, mu)
         if key == self._key:
             return self._op
         if (tolerance > 0.0 and self._key is not None and key[2:] == self._key[2:]
                 and abs(load - self._key[0]) <= tolerance * abs(self._key[0])
-                and abs(speed - self._key[1]) <= tolerance * abs(self._key[1])):
+                and abs(speed - self._key[1]) <= tolerance * abs(self._key[1])
+                and self.table.contains(load, speed) != self._op.state.clamped):
             return self._op
         previous = getattr(self, "_op", None)
         shared = (self.table, key)
@@ -279,15 +282,18 @@ class BearingRuntime:
             return 0.0
         a, b = t * exc.rate, (t + H) * exc.rate  # step ends in sample units
         ra, rb = round(a), round(b)
-        ka = ra if abs(a - ra) < GRID_SNAP else math.ceil(a)
-        kb = rb if abs(b - rb) < GRID_SNAP else math.floor(b)
-        if kb <= ka:  # inside one sample interval
+        head_off, tail_off = abs(a - ra) >= GRID_SNAP, abs(b - rb) >= GRID_SNAP
+        ka = math.ceil(a) if head_off else ra
+        kb = math.floor(b) if tail_off else rb
+        if kb < ka or (kb == ka and not (head_off and tail_off)):  # no sample strictly inside
             return self._piece(t, t + H, q_scale)
-        # q(t) is linear between samples: an off-grid head, whole samples, an off-grid tail
-        if abs(a - ra) >= GRID_SNAP:
+        # q(t) is linear between samples: an off-grid head, whole samples, an off-grid tail. With
+        # both ends off the grid and ka == kb (e.g. [1.3, 2.6] samples) one sample lies inside:
+        # a head and a tail, no whole sample.
+        if head_off:
             self._piece(t, ka / exc.rate, q_scale)
-        q = self._on_grid(ka, kb - ka, q_scale)
-        if abs(b - rb) >= GRID_SNAP:
+        q = self._on_grid(ka, kb - ka, q_scale) if kb > ka else None
+        if tail_off:
             q = self._piece(kb / exc.rate, t + H, q_scale)
         return q
 

@@ -65,9 +65,21 @@ def _is_bool(x) -> bool:
     return isinstance(x, bool)
 
 
+def _real(x) -> bool:
+    """A real number, finite or not (not a Boolean)."""
+    return isinstance(x, _NUMBER) and not isinstance(x, bool)
+
+
 def _value_check(v):
-    """(test, what is expected) of variable ``v``'s value in an FMU state."""
+    """(test, what is expected) of variable ``v``'s value in an FMU state.
+
+    A Real output must be finite (it is returned under fmi2OK). A Real input or parameter holds
+    what the importer set, NaN included: the next step refuses it, as it would have before the
+    state was saved. Requiring it finite refused the FMU's own states saved with such a value.
+    """
     if v.type == "Real":
+        if v.causality in ("input", "parameter"):
+            return _real, "a number"
         return _finite, "a finite number"
     if v.type == "Integer":  # getInteger hands it to C as a 32-bit int
         lo, hi = (int(v.low), int(v.high)) if v.low is not None else _INT32
