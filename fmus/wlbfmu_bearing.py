@@ -300,7 +300,10 @@ class WlbfmuBearing(Fmi2Slave):
         if ctx is None:
             ctx = self._context(current_time)
         op, scale, limit = ctx
-        motion, q, ratio = r.step(current_time, step_size, scale, limit)
+        # A non-finite result is refused below with a log line; NumPy's overflow warnings (extreme
+        # parameters: masses of 1e-9 kg with k_s = 1e15 N/m) would only reach the importer's stderr.
+        with np.errstate(all="ignore"):
+            motion, q, ratio = r.step(current_time, step_size, scale, limit)
         saturated = ratio > 1.0
         if saturated and not self._warned_saturation:
             self.log(f"t = {current_time:g} s: the linear vibration reached {limit:g} m (lambda_max = "

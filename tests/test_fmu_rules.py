@@ -327,3 +327,19 @@ def test_a_state_saved_in_initialisation_mode_restores_in_step_mode(slave):
     slave.fmu.setFMUState(state)
     assert _step(slave, 0.0, 1e-3)
     assert slave.get("xi", "v_zeta") == first
+
+
+def test_extreme_parameters_give_no_numpy_warnings(slave):
+    """Masses of 1e-9 kg against k_s = 1e15 N/m: long steps overflow and are refused with a log
+    line; NumPy's RuntimeWarnings went to the importer's stderr besides."""
+    import warnings
+
+    slave.start(m_j=1e-9, m_b=1e-9, k_s=1e15, delta=0.0, mu_c=2.0)
+    slave.set(W=4050.0, n=50.0)  # unstable there (λ_max ≈ +7 1/s)
+    t = 0.0
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for h in (1e-3, 1.0, 1e6, 1e9, 1e12):
+            if _step(slave, t, h):
+                t += h
+    assert not [w for w in caught if issubclass(w.category, RuntimeWarning)]
