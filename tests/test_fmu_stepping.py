@@ -86,6 +86,23 @@ def test_steps_of_1_3_samples_split_at_the_one_sample_inside():
     np.testing.assert_allclose(a.z, b.z, rtol=0, atol=PERIOD_RTOL * np.abs(b.z).max())
 
 
+def test_a_master_that_sums_its_time_stays_on_the_sample_grid():
+    """t += h from 1000 s drifts off the 0.1 ms grid by more than GRID_SNAP samples: every step
+    then took the off-grid path and built a propagator of its own. Within the communication
+    point's own tolerance (GRID_SNAP_REL of the time) it is the fused on-grid step, and the state
+    is the one of a master that computes t = t0 + k·h."""
+    summed, exact = _runtime(2.0), _runtime(2.0)
+    t0, h, steps = 1000.0, 1e-3, 20_000
+    t = t0
+    for k in range(steps):
+        summed.step(t, h, 1.0, math.inf)
+        exact.step(t0 + k * h, h, 1.0, math.inf)
+        t += h
+    assert abs(t * 1e4 - round(t * 1e4)) > rt.GRID_SNAP  # the premise: off the grid by GRID_SNAP
+    assert len(summed._step_cache) == len(exact._step_cache)  # no propagator per step
+    np.testing.assert_allclose(summed.z, exact.z, rtol=0, atol=PERIOD_RTOL * np.abs(exact.z).max())
+
+
 def test_memoised_fused_steps_are_the_recomputed_ones_bit_for_bit():
     """The forced part of a fused step is memoised per start sample: three record periods of 1 ms
     steps give the same bits as recomputing it at every step (what a rollback relies on), and

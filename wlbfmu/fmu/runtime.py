@@ -72,8 +72,19 @@ __all__ = [
 ]
 
 RPM = math.pi / 30.0
-#: Tolerance [sample intervals] for a time to count as on the excitation's sample grid.
+#: Tolerance [sample intervals] for a time to count as on the excitation's sample grid ...
 GRID_SNAP = 1e-6
+#: ... or, far from t = 0, this fraction of the time itself: the slave's tolerance on the
+#: communication point (its TIME_SNAP). A master that sums its steps (t += h) is 1e-4 samples off
+#: the grid after 20 000 steps of 1 ms from t = 1000 s; off the grid, every step built a
+#: propagator of its own (110 µs a step against 18 µs).
+GRID_SNAP_REL = 1e-9
+
+
+def _on_sample(x: float) -> tuple[int, bool]:
+    """(nearest sample index, whether ``x`` [samples] counts as on it)."""
+    k = round(x)
+    return k, abs(x - k) < max(GRID_SNAP, GRID_SNAP_REL * abs(x))
 #: Floats of cached discretisations kept per operating point before the cache is cleared
 #: (4e6 floats = 32 MB: a few whole-period propagators of a 2 s, 10 kHz record).
 MAX_CACHED_FLOATS = 4_000_000
@@ -281,8 +292,8 @@ class BearingRuntime:
             self.z = _power(P, k) @ self.z
             return 0.0
         a, b = t * exc.rate, (t + H) * exc.rate  # step ends in sample units
-        ra, rb = round(a), round(b)
-        head_off, tail_off = abs(a - ra) >= GRID_SNAP, abs(b - rb) >= GRID_SNAP
+        (ra, a_on), (rb, b_on) = _on_sample(a), _on_sample(b)
+        head_off, tail_off = not a_on, not b_on
         ka = math.ceil(a) if head_off else ra
         kb = math.floor(b) if tail_off else rb
         if kb < ka or (kb == ka and not (head_off and tail_off)):  # no sample strictly inside
@@ -355,10 +366,9 @@ class BearingRuntime:
         op = self._op
         if exc is not None and q_scale != 0.0 and 0.0 < H <= SEGMENT_MAX and (
                 op.lambda_max <= 0.0 or op.lambda_max * H <= CHUNK_GROWTH):
-            a, b = t * exc.rate, (t + H) * exc.rate
-            ra, rb = round(a), round(b)
+            (ra, a_on), (rb, b_on) = _on_sample(t * exc.rate), _on_sample((t + H) * exc.rate)
             m = rb - ra
-            if abs(a - ra) < GRID_SNAP and abs(b - rb) < GRID_SNAP and 0 < m <= exc.n:
+            if a_on and b_on and 0 < m <= exc.n:
                 fused = self._fused.get(m)
                 if fused is None:
                     fused = self._fused[m] = self._cache(("fused", m), lambda: self._make_fused(m))
