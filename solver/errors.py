@@ -21,6 +21,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 
 class BearingError(Exception):
     """Base of every error raised by ``solver`` and ``wlbfmu``."""
@@ -108,8 +110,9 @@ def check_finite(name: str, value: float, lo: float = -math.inf, hi: float = mat
     unit : str
         Unit shown in the message.
     """
-    # float(True) is 1.0: a Boolean passed for a number (a load of True solved W = 1 N) is refused
-    if isinstance(value, bool) or type(value).__name__ == "bool_":
+    # float(True) is 1.0: a Boolean passed for a number (a load of True solved W = 1 N) is refused,
+    # NumPy's too (np.True_: its type is named "bool" under NumPy 2, "bool_" before)
+    if isinstance(value, bool | np.bool_):
         raise InputError(name, value, f"a number in {_range(lo, hi, lo_open, unit)}, not a Boolean")
     try:
         x = float(value)

@@ -109,6 +109,9 @@ class PointRecord:
         Wall time of the case [s].
     viscous_friction : float
         Film shear force on the journal [N].
+    notes : tuple of str
+        Where the converged result lies outside the model's assumptions
+        (:attr:`solver.results.Equilibrium.notes`; empty: nowhere).
     """
 
     load: float
@@ -130,6 +133,7 @@ class PointRecord:
     iterations: int
     seconds: float
     viscous_friction: float = math.nan
+    notes: tuple[str, ...] = ()
 
 
 def _record(case: Case, frictions: np.ndarray, result: PointResult | None, message: str,
@@ -149,7 +153,7 @@ def _record(case: Case, frictions: np.ndarray, result: PointResult | None, messa
     return PointRecord(case.load, case.speed, frictions, lam, freq, eq.eccentricity, eq.attitude,
                        eq.h_min, eq.contact_load, eq.contact_fraction, result.contact_stiffness,
                        result.coefficients.k.copy(), result.coefficients.b.copy(), eq.regime, True,
-                       message, eq.iterations, seconds, result.viscous_friction)
+                       message, eq.iterations, seconds, result.viscous_friction, eq.notes)
 
 
 class _Chain:

@@ -265,6 +265,27 @@ def test_non_converging_target_is_reported_not_fatal(tmp_path: Path,
     assert "did not converge" in (tmp_path / "o" / "report.md").read_text()
 
 
+def test_a_target_outside_the_model_is_scored_as_no_result(tmp_path: Path,
+                                                           capsys: pytest.CaptureFixture[str]) -> None:
+    """A point whose contact pressure is at or above the hardness is no prediction (its point
+    carries a note): it scored as a normal target, met or not. The units come with the JSON."""
+    text = ('set = { "grid.n_theta" = 80, "grid.n_axial" = 21 }\n' + _TARGET + _TARGET.replace(
+        'source = "Table 3"', 'source = "too short"\nset = { "geometry.length" = 1e-6 }'))
+    path = _write(tmp_path, text)
+    status, out, err = _run(["calibrate", str(path), "--free", "surface.asperity_density=1e9:5e9",
+                             "--out", str(tmp_path / "o"), "--max-nfev", "1", "--json"], capsys)
+    d = json.loads(out)
+    assert status == (0 if d["converged"] else 3), err  # the target outside the model is not fatal
+    good, short = d["targets"]
+    assert good["note"] == ""
+    assert "not a prediction" in short["note"]
+    assert "hardness" in short["note"]
+    assert not short["met"]
+    assert short["residual_after"] == FAILED_RESIDUAL
+    assert d["units"]["parameters"] == {"surface.asperity_density": "1/m²"}
+    assert good["unit"] == "N/m"  # k_c
+
+
 def test_every_target_failing_is_exit_3(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     text = 'set = { "grid.n_theta" = 80, "grid.n_axial" = 21, "tolerances.max_equilibrium_iterations" = 1 }\n'
     path = _write(tmp_path, text + _TARGET)

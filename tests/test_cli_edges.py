@@ -287,3 +287,36 @@ def test_a_bearing_too_short_to_carry_a_film_is_flagged(capsys) -> None:
     assert "NOTE: the contact pressure" in capsys.readouterr().out
     assert main(["point", *COARSE, "--load", "8000", "--speed", "10", "--json"]) == 0  # boundary lubrication
     assert json.loads(capsys.readouterr().out)["notes"] == []
+
+
+def test_sweep_out_below_a_file_is_refused_before_the_sweep(tmp_path: Path, capsys, monkeypatch) -> None:
+    """``sweep speed`` solved its whole sweep before it reached the folder."""
+    import wlbfmu.sweep
+
+    def no_sweep(*args, **kwargs):
+        raise AssertionError("the sweep ran before the folder was checked")
+
+    monkeypatch.setattr(wlbfmu.sweep, "speed_sweep", no_sweep)
+    blocker = tmp_path / "afile"
+    blocker.write_text("")
+    assert main(["sweep", "speed", *COARSE, "--load", "2500", "--points", "3",
+                 "--out", str(blocker / "sub")]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "--out")
+
+
+def test_points_outside_the_model_are_flagged_in_maps_and_sweeps(tmp_path: Path, capsys) -> None:
+    """A point whose contact pressure exceeds the hardness carries a note in ``point``; a map and
+    a sweep of it read converged with no word (the same bearing as the ``point`` test above)."""
+    short = ["--set", "geometry.length=1e-6"]
+    assert main(["map", *COARSE, *short, "--x", "load:2000:2500:2", "--y", "mu:0.1:0.2:2",
+                 "--out", str(tmp_path / "map"), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert len(d["outside_model"]) == 4  # every point (the bearing carries no film)
+    assert "hardness" in d["outside_model"][0]["notes"][0]
+    assert d["units"]["lambda_max_range"] == "1/s"
+    assert "hardness" in (tmp_path / "map" / "map.csv").read_text()
+    assert main(["sweep", "speed", *COARSE, *short, "--load", "2500", "--from", "100", "--to", "200",
+                 "--points", "2", "--out", str(tmp_path / "sweep"), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert all(notes for notes in d["curves"][0]["notes"])
+    assert "hardness" in (tmp_path / "sweep" / "speed_sweep.csv").read_text()

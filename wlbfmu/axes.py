@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from solver.errors import InputError
+from solver.constants import FRICTION_RANGE, LOAD_RANGE_N, SPEED_RANGE_RPM
+from solver.errors import InputError, check_finite
 
 from .config import key_unit
 
@@ -26,6 +27,9 @@ MAX_MAP_POINTS = 10**6
 _MU_KEYS = frozenset({"mu", "friction.mu", "dynamics.friction"})
 #: The operating keys (swept like configuration keys, but not in the configuration) and their units.
 OPERATING_UNITS = {"load": "N", "speed": "r/min", "mu": "-"}
+#: Their ranges (lowest, highest, lowest excluded), those of a point solve in these units; a
+#: configuration key's range is checked by :func:`wlbfmu.config.load_config`.
+_RANGES = {"load": (*LOAD_RANGE_N, True), "speed": (*SPEED_RANGE_RPM, False), "mu": (*FRICTION_RANGE, False)}
 
 
 def _canonical(key: str) -> str:
@@ -53,12 +57,21 @@ class Axis:
     values: tuple[float, ...]
 
     def __post_init__(self) -> None:
+        if not isinstance(self.key, str):
+            raise InputError("axis key", self.key, "a string: load, speed, mu or a configuration key")
         object.__setattr__(self, "key", _canonical(self.key))
-        if not self.values:
+        values = self.values
+        if isinstance(values, str) or not hasattr(values, "__iter__"):
+            raise InputError(self.key, values, "a sequence of numbers (a list, tuple or array)")
+        values = list(np.ravel(values)) if isinstance(values, np.ndarray) else list(values)
+        if not values:
             raise InputError(self.key, self.values, "at least one value")
-        for v in self.values:
-            if not math.isfinite(v):
-                raise InputError(self.key, v, "finite values")
+        # Each value as a float, checked in this axis' unit before any solve: a map solved its
+        # other points first and then lost them all to one speed beyond the range, named in rad/s.
+        lo, hi, lo_open = _RANGES.get(self.key, (-math.inf, math.inf, False))
+        unit = OPERATING_UNITS.get(self.key, "")
+        object.__setattr__(self, "values", tuple(check_finite(self.key, v, lo, hi, lo_open=lo_open, unit=unit)
+                                                 for v in values))
 
     @property
     def unit(self) -> str:
@@ -102,6 +115,8 @@ def parse_axis(text: str) -> Axis:
 
 def parse_values(text: str) -> Axis:
     """``KEY=V1,V2,...`` to an :class:`Axis`."""
+    if not isinstance(text, str):
+        raise InputError("values", text, "a string KEY=V1,V2,..., e.g. speed=50,100,200")
     key, sep, rest = text.partition("=")
     if not sep or not key.strip():
         raise InputError("values", text, "KEY=V1,V2,..., e.g. speed=50,100,200")

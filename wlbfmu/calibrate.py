@@ -263,6 +263,8 @@ class Problem:
             r, met, note = residual(t, values)
             if values is None:
                 note = res
+            elif values.get("notes"):  # outside the model's assumptions: scored as no result
+                r, met, note = FAILED_RESIDUAL, False, "not a prediction: " + "; ".join(values["notes"])
             model = model_value(t, values) if values is not None else None
             freq = values["frequency_hz"].get(t.mu) if values is not None and t.is_stable else None
             out.append(TargetOutcome(model, float(r), bool(met), note, freq))

@@ -27,6 +27,13 @@ def _shown(t: Target, o: TargetOutcome) -> Any:
     return bool(o.model <= 0.0) if t.is_stable else _num(o.model)
 
 
+def _quantity_unit(quantity: str) -> str:
+    """The unit of a target's quantity (``k[0][1]`` is k's; ``stable`` a verdict: "-")."""
+    from .point import POINT_UNITS
+
+    return POINT_UNITS.get(quantity.partition("[")[0], "-")
+
+
 def summary(result: CalibrationResult, config_path: str | Path | None = None,
             extra: dict[str, Any] | None = None) -> dict[str, Any]:
     """The ``--json`` object: parameters, targets (source, quantity, value, before, after, met),
@@ -39,6 +46,7 @@ def summary(result: CalibrationResult, config_path: str | Path | None = None,
             "residual_before": b.residual, "residual_after": a.residual,
             "tolerance": t.tolerance, "load": t.load, "speed_rpm": t.speed, "mu": t.mu,
             "set": dict(t.overrides), "note": a.note, "note_before": b.note,
+            "unit": _quantity_unit(t.quantity),
         }
         if t.is_stable:
             entry["lambda_max_before"] = _num(b.model)
@@ -66,6 +74,10 @@ def summary(result: CalibrationResult, config_path: str | Path | None = None,
         "seconds": result.seconds,
         "config": None if config_path is None else str(config_path),
     }
+    keys = {k: key_unit(k) for k in result.fitted}
+    out["units"] = {"parameters": keys, "start": keys, "uncertainty": keys, "bounds": keys,
+                    "uncertainty_log": "-", "targets": "SI: each target's own unit (targets[].unit)",
+                    "lambda_max": "1/s", "cost_before": "-", "cost_after": "-", "seconds": "s"}
     if extra:
         out.update(extra)
     return out

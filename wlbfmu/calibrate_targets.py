@@ -42,6 +42,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from solver.errors import check_finite
+
 from .config import config_to_dict, key_unit, load_config
 from .errors import ConfigError, InputError
 
@@ -260,6 +262,19 @@ def read_targets(path: str | Path) -> TargetFile:
     return TargetFile(str(path), targets, tuple(free))
 
 
+def _bound(key: str, bound, default: float) -> float:
+    """A bound of a ``(key, lo, hi)`` tuple as a float: None is none (``default``), ±inf stays.
+
+    NumPy numbers are taken: written back as their repr (``np.float64(3e8)``) they were refused
+    as outside the key's range.
+    """
+    if bound is None:
+        return default
+    if isinstance(bound, float | int) and not isinstance(bound, bool) and math.isinf(bound):
+        return float(bound)
+    return check_finite("free", bound, unit=f"(a bound of {key})")
+
+
 def parse_free(items: Sequence[str] | Sequence[tuple[str, float, float]], preset: str | None = None,
                config: str | None = None, overrides: Sequence[str] = ()) -> tuple[FreeKey, ...]:
     """Free keys from ``KEY[=LO:HI]`` strings (or ``(key, lo, hi)`` tuples).
@@ -290,7 +305,10 @@ def parse_free(items: Sequence[str] | Sequence[tuple[str, float, float]], preset
                 except ValueError:
                     raise InputError("free", item, "KEY or KEY=LO:HI with numbers LO < HI") from None
         else:
-            key, lo, hi = item
+            if not isinstance(item, Sequence) or len(item) != 3 or not isinstance(item[0], str):
+                raise InputError("free", item, "KEY[=LO:HI] strings or (key, lo, hi) tuples")
+            key = item[0]
+            lo, hi = _bound(key, item[1], -math.inf), _bound(key, item[2], math.inf)
         try:
             key_unit(key)
         except ConfigError as exc:

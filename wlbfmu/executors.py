@@ -8,9 +8,12 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import numbers
 import os
 from collections.abc import Iterator
 from concurrent.futures import Executor
+
+import numpy as np
 
 from solver.errors import InputError
 
@@ -83,7 +86,9 @@ def check_workers(workers: int) -> int:
     """``workers`` as an int in [1, WORKERS_PER_CORE × cores], or an InputError naming it."""
     cores = os.cpu_count() or 1
     most = WORKERS_PER_CORE * cores
-    if not 1 <= int(workers) <= most:
+    # an integer of any kind (NumPy's too), not a Boolean: 2.7 ran 2 workers and True one
+    whole = isinstance(workers, numbers.Integral) and not isinstance(workers, bool | np.bool_)
+    if not whole or not 1 <= int(workers) <= most:
         # 100000 forked until the machine stalled: the work is CPU-bound, and processes beyond
         # the cores only compete for them
         raise InputError("workers", workers, f"an integer in [1, {most}] ({WORKERS_PER_CORE} × the {cores} "

@@ -13,7 +13,7 @@ import itertools
 import math
 from collections.abc import Callable
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -48,7 +48,7 @@ class MapSpec:
     preset, config : str or None
         Base configuration (see :func:`wlbfmu.config.load_config`).
     overrides : tuple of str
-        ``KEY=VALUE`` applied before the swept keys.
+        ``KEY=VALUE`` applied before the swept keys (a ``{key: value}`` dict is taken too).
     load : float
         W [N] where load is not swept.
     speed : float
@@ -66,13 +66,19 @@ class MapSpec:
     mu: float | None = None
 
     def __post_init__(self) -> None:
-        if isinstance(self.overrides, str):  # one KEY=VALUE, as load_config takes it
-            object.__setattr__(self, "overrides", (self.overrides,))
-        # in the units given here (the solve checks rad/s)
-        check_finite("load", self.load, *LOAD_RANGE_N, lo_open=True, unit="N")
-        check_finite("speed", self.speed, *SPEED_RANGE_RPM, unit="r/min")
+        overrides = self.overrides
+        if isinstance(overrides, str):  # one KEY=VALUE, as load_config takes it
+            overrides = (overrides,)
+        elif isinstance(overrides, dict):  # {key: value}, as load_config takes it too
+            overrides = tuple(f"{k}={v}" for k, v in overrides.items())
+        object.__setattr__(self, "overrides", tuple(overrides))
+        # in the units given here (the solve checks rad/s); kept as the floats checked (a load
+        # given as "2500" reached the plot's number formats as a string)
+        load = check_finite("load", self.load, *LOAD_RANGE_N, lo_open=True, unit="N")
+        object.__setattr__(self, "load", load)
+        object.__setattr__(self, "speed", check_finite("speed", self.speed, *SPEED_RANGE_RPM, unit="r/min"))
         if self.mu is not None:
-            check_finite("mu", self.mu, *FRICTION_RANGE)
+            object.__setattr__(self, "mu", check_finite("mu", self.mu, *FRICTION_RANGE))
         if not all(isinstance(a, Axis) for a in self.axes):
             raise InputError("axes", [type(a).__name__ for a in self.axes],
                              "Axis objects (wlbfmu.parse_axis('load:500:8000:16'))")
@@ -105,6 +111,9 @@ class StabilityMap:
     converged : ndarray of bool
     messages : dict
         Grid index → the solver's message, for every point that failed.
+    notes : dict
+        Grid index → the notes of every converged point outside the model's assumptions
+        (:attr:`solver.results.Equilibrium.notes`): computed, but not a prediction.
     """
 
     spec: MapSpec
@@ -116,6 +125,7 @@ class StabilityMap:
     h_min: np.ndarray
     converged: np.ndarray
     messages: dict[tuple[int, ...], str]
+    notes: dict[tuple[int, ...], tuple[str, ...]] = field(default_factory=dict)
 
     @property
     def failed(self) -> int:
@@ -126,7 +136,7 @@ class StabilityMap:
 def _bearing(spec: MapSpec, settings: dict[str, float]) -> Bearing:
     # A whole number as an integer literal: an integer key (grooves.count) refuses "4.0", and a
     # real-valued key takes "4" as 4.0.
-    extra = [f"{k}={int(v) if float(v).is_integer() else v!r}" for k, v in settings.items()]
+    extra = [f"{k}={int(v) if float(v).is_integer() else repr(float(v))}" for k, v in settings.items()]
     return load_config(spec.preset, spec.config, [*spec.overrides, *extra])
 
 
@@ -190,6 +200,7 @@ def run_map(spec: MapSpec, pool: Executor | None = None,
               ("lambda_max", "frequency", "contact_load", "contact_fraction", "contact_stiffness", "h_min")}
     converged = np.zeros(shape, bool)
     messages: dict[tuple[int, ...], str] = {}
+    notes: dict[tuple[int, ...], tuple[str, ...]] = {}
     results = run_lines(lines, pool, progress)
     for line, records in zip(lines, results, strict=True):
         for tag, rec in zip(line.tag, records, strict=True):
@@ -207,7 +218,9 @@ def run_map(spec: MapSpec, pool: Executor | None = None,
                 converged[ix] = rec.converged
                 if not rec.converged:
                     messages[ix] = rec.message
-    return StabilityMap(spec, converged=converged, messages=messages, **arrays)
+                elif rec.notes:
+                    notes[ix] = rec.notes
+    return StabilityMap(spec, converged=converged, messages=messages, notes=notes, **arrays)
 
 
 _CSV_FIELDS = (
@@ -228,11 +241,13 @@ def map_to_csv(result: StabilityMap, path: str | Path) -> Path:
     axes = result.spec.axes
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow([*(_column(a) for a in axes), *(c for _, c in _CSV_FIELDS), "converged", "message"])
+        w.writerow([*(_column(a) for a in axes), *(c for _, c in _CSV_FIELDS), "converged", "message",
+                    "notes"])
         for ix in itertools.product(*(range(n) for n in result.spec.shape)):
             row: list[Any] = [axes[i].values[j] for i, j in enumerate(ix)]
             row += [f"{getattr(result, name)[ix]:.6g}" for name, _ in _CSV_FIELDS]
-            row += [bool(result.converged[ix]), result.messages.get(ix, "")]
+            row += [bool(result.converged[ix]), result.messages.get(ix, ""),
+                    "; ".join(result.notes.get(ix, ()))]
             w.writerow(row)
     return path
 

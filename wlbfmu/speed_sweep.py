@@ -7,6 +7,7 @@ Speeds are in r/min at this edge and rad/s in :mod:`solver.sweep`.
 from __future__ import annotations
 
 import csv
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
@@ -44,6 +45,8 @@ def speed_sweep(bearing: Bearing, loads: Sequence[float], speeds_rpm: Sequence[f
         raise InputError("bearing", type(bearing).__name__, "a Bearing (wlbfmu.load_config)")
     loads = _numbers("loads", loads, LOAD_RANGE_N, "N", lo_open=True, least=1)
     speeds = _numbers("speeds_rpm", speeds_rpm, SPEED_RANGE_RPM, "r/min", least=2)
+    if any(b <= a for a, b in itertools.pairwise(speeds)):  # as the solver's scan needs
+        raise InputError("speeds_rpm", speeds, "strictly rising speeds in r/min")
     mu = check_finite("mu", mu, *FRICTION_RANGE)
     tasks = [SpeedScanTask(bearing, w, tuple(s * RAD_S_PER_RPM for s in speeds), mu) for w in loads]
     return run_lines(tasks, pool, progress, task=scan_speed)  # type: ignore[arg-type]
@@ -86,6 +89,7 @@ def speed_sweep_to_dict(scans: list[SpeedScan]) -> dict[str, Any]:
             "contact_fraction": [num(p.contact_fraction) for p in s.points],
             "k_c": [num(p.contact_stiffness) for p in s.points],
             "converged": [p.converged for p in s.points],
+            "notes": [list(p.notes) for p in s.points],  # outside the model's assumptions
         } for s in scans],
         "units": {"loads": "N", "critical_speed_rpm": "r/min", "liftoff_speed_rpm": "r/min",
                   "speed_rpm": "r/min", "lambda_max": "1/s", "contact_load": "N", "k_c": "N/m"},
@@ -98,12 +102,13 @@ def speed_sweep_to_csv(scans: list[SpeedScan], path: str | Path) -> Path:
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["load_n", "speed_rpm", "lambda_max_1_per_s", "contact_load_n", "contact_fraction",
-                    "k_c_n_per_m", "h_min_m", "regime", "converged", "message"])
+                    "k_c_n_per_m", "h_min_m", "regime", "converged", "message", "notes"])
         for s in scans:
             for p in s.points:
                 w.writerow([s.load, f"{p.speed / RAD_S_PER_RPM:.6g}", f"{p.lambda_max[0]:.6g}",
                             f"{p.contact_load:.6g}", f"{p.contact_fraction:.6g}",
-                            f"{p.contact_stiffness:.6g}", f"{p.h_min:.6g}", p.regime, p.converged, p.message])
+                            f"{p.contact_stiffness:.6g}", f"{p.h_min:.6g}", p.regime, p.converged, p.message,
+                            "; ".join(p.notes)])
     return path
 
 

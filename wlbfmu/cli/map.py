@@ -59,12 +59,16 @@ def run(args: argparse.Namespace) -> int:
     lam = result.lambda_max
     failed = [{"index": list(ix), **{a.key: a.values[i] for a, i in zip(spec.axes, ix, strict=True)},
                "message": msg} for ix, msg in sorted(result.messages.items())]
+    outside = [{"index": list(ix), **{a.key: a.values[i] for a, i in zip(spec.axes, ix, strict=True)},
+                "notes": list(notes)} for ix, notes in sorted(result.notes.items())]
     summary = {
         "axes": [{"key": a.key, "unit": a.unit, "values": list(a.values)} for a in spec.axes],
         "points": int(lam.size), "unstable": int(np.nansum(lam > 0)), "failed": failed,
+        "outside_model": outside,
         "lambda_max_range": [float(np.nanmin(lam)), float(np.nanmax(lam))] if np.isfinite(lam).any()
         else None,
         "csv": str(csv_path), "png": [str(p) for p in pngs], "seconds": seconds,
+        "units": {"axes.values": "each axis' own unit", "lambda_max_range": "1/s", "seconds": "s"},
     }
     if args.json:
         print_json(summary)
@@ -80,6 +84,11 @@ def run(args: argparse.Namespace) -> int:
         for f in failed:
             where = ", ".join(f"{a.key} = {f[a.key]:g} {a.unit}" for a in spec.axes)
             print(f"    {where}: {f['message']}")
+        if outside:
+            print(f"  outside the model (computed, NOT a prediction): {len(outside)}")
+            for f in outside[:20]:
+                where = ", ".join(f"{a.key} = {f[a.key]:g} {a.unit}" for a in spec.axes)
+                print(f"    {where}: {'; '.join(f['notes'])}")
         print(f"  wrote {csv_path}")
         for p in pngs:
             print(f"  wrote {p}")

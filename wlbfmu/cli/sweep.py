@@ -78,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
     bearing = bearing_from(args)
     mu = bearing.dynamics.friction if args.mu is None else check_finite("mu", args.mu, *FRICTION_RANGE)
     speeds = np.geomspace(lo, hi, args.points)
+    out = output_folder(args.out) if args.out else None  # before the work, so that none is lost
     with executor(args.workers, args.scheduler) as pool:
         scans = speed_sweep(bearing, loads, speeds, mu, pool, progress_bar("sweep"))
     d = speed_sweep_to_dict(scans)
@@ -87,8 +88,7 @@ def run(args: argparse.Namespace) -> int:
         # Nothing to plot or to read a crossing from: a failed run (exit 3), not an empty sweep.
         first = next((p.message for s in scans for p in s.points if p.message), "")
         raise ConvergenceError(f"speed sweep: no point converged ({first})", 0, math.nan)
-    if args.out:
-        out = output_folder(args.out)
+    if out is not None:
         d["csv"] = str(speed_sweep_to_csv(scans, out / "speed_sweep.csv"))
         d["png"] = str(plot_speed_sweep(scans, out / "speed_sweep.png"))
     if args.json:
