@@ -246,22 +246,30 @@ def test_cli_quick_file_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture
     assert status == 0, err
 
 
-def test_non_converging_target_is_reported_not_fatal(tmp_path: Path,
-                                                     capsys: pytest.CaptureFixture[str]) -> None:
+def _good_and_odd(tmp_path: Path, capsys, source: str, overrides: str) -> tuple[dict, dict, dict]:
+    """A one-step fit of the Table 3 k_c target and of a copy with ``overrides`` (a TOML inline
+    table): (summary, the good target, the odd one). Neither target is fatal to the run."""
     text = ('set = { "grid.n_theta" = 80, "grid.n_axial" = 21 }\n' + _TARGET + _TARGET.replace(
-        'source = "Table 3"', 'source = "starved"\nset = { "tolerances.max_equilibrium_iterations" = 1 }'))
+        'source = "Table 3"', f'source = "{source}"\nset = {overrides}'))
     path = _write(tmp_path, text)
     status, out, err = _run(["calibrate", str(path), "--free", "surface.asperity_density=1e9:5e9",
                              "--out", str(tmp_path / "o"), "--max-nfev", "1", "--json"], capsys)
     d = json.loads(out)
-    assert status == (0 if d["converged"] else 3), err  # the unevaluable target is not fatal
-    good, starved = d["targets"]
+    assert status == (0 if d["converged"] else 3), err
+    good, odd = d["targets"]
     assert good["note"] == ""
     assert good["after"] is not None
+    assert not odd["met"]
+    assert odd["residual_after"] == FAILED_RESIDUAL
+    return d, good, odd
+
+
+def test_non_converging_target_is_reported_not_fatal(tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    starve = '{ "tolerances.max_equilibrium_iterations" = 1 }'
+    _, _, starved = _good_and_odd(tmp_path, capsys, "starved", starve)
     assert "did not converge" in starved["note"]
     assert starved["after"] is None
-    assert not starved["met"]
-    assert starved["residual_after"] == FAILED_RESIDUAL
     assert "did not converge" in (tmp_path / "o" / "report.md").read_text()
 
 
@@ -269,19 +277,9 @@ def test_a_target_outside_the_model_is_scored_as_no_result(tmp_path: Path,
                                                            capsys: pytest.CaptureFixture[str]) -> None:
     """A point whose contact pressure is at or above the hardness is no prediction (its point
     carries a note): it scored as a normal target, met or not. The units come with the JSON."""
-    text = ('set = { "grid.n_theta" = 80, "grid.n_axial" = 21 }\n' + _TARGET + _TARGET.replace(
-        'source = "Table 3"', 'source = "too short"\nset = { "geometry.length" = 1e-6 }'))
-    path = _write(tmp_path, text)
-    status, out, err = _run(["calibrate", str(path), "--free", "surface.asperity_density=1e9:5e9",
-                             "--out", str(tmp_path / "o"), "--max-nfev", "1", "--json"], capsys)
-    d = json.loads(out)
-    assert status == (0 if d["converged"] else 3), err  # the target outside the model is not fatal
-    good, short = d["targets"]
-    assert good["note"] == ""
+    d, good, short = _good_and_odd(tmp_path, capsys, "too short", '{ "geometry.length" = 1e-6 }')
     assert "not a prediction" in short["note"]
     assert "hardness" in short["note"]
-    assert not short["met"]
-    assert short["residual_after"] == FAILED_RESIDUAL
     assert d["units"]["parameters"] == {"surface.asperity_density": "1/m²"}
     assert good["unit"] == "N/m"  # k_c
 
