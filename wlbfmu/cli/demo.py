@@ -12,7 +12,7 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
         "demo", help="the main job end to end: FMUs, start-up, rig-log replay, report",
         description="Build the bearing FMU of the default configuration (Table 1 bearing, "
                     "WlbfmuBearing.fmu) and the rig bearing's FMU (preset rig, WlbfmuRig.fmu, on a "
-                    "coarse 7 x 7 table over 0.05-0.35 MPa x 5-250 r/min) if the folder has them, "
+                    "coarse 7 x 7 table over 0.05-0.35 MPa x 5-250 r/min) unless the folder has them, "
                     "run start-up and shut-down ramps of the Table 1 FMU at three loads, replay the "
                     "shipped rig CAN log through the rig FMU, and write report.md with the plots.",
     )

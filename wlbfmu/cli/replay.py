@@ -30,8 +30,8 @@ def run(args: argparse.Namespace) -> int:
     from ._common import output_folder, progress_ticker
 
     if args.speed_factor is not None and not args.realtime:  # it was ignored without a word
-        raise InputError("--speed-factor", args.speed_factor, "used with --realtime (without it the log "
-                         "is replayed as fast as it can be)")
+        raise InputError("--speed-factor", args.speed_factor, "it only with --realtime (without it the "
+                         "log is replayed as fast as it can be)")
     pace = 1.0 if args.speed_factor is None else args.speed_factor
     if args.realtime and not pace > 0:
         raise InputError("--speed-factor", pace, "a number > 0")

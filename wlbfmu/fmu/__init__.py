@@ -2,7 +2,8 @@
 
 Copied into each FMU, importing only NumPy: ``runtime`` (the stepping bearing), ``numerics``
 (PCHIP, expm, FOH discretisation, the excitation), ``operating`` (the table at run time),
-``model`` (Eq. 31 and an analysed point) and ``interface`` (the variable table). This side only:
+``model`` (Eq. 31 and an analysed point), ``interface`` (the variable table) and ``states``
+(what an FMU state holds, checked before it is restored). This side only:
 ``table`` builds the operating table with the solver, ``builder`` packs the FMU with pythonfmu;
 ``variables`` and ``runner`` read and step built FMUs.
 """
