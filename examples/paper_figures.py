@@ -2,7 +2,7 @@
 
 Run from anywhere (the package installed)::
 
-    python examples/paper_figures.py --out figures            # full resolution (about 2 min, 2 cores)
+    python examples/paper_figures.py --out figures            # full resolution (about 3 min, 2 cores)
     python examples/paper_figures.py --out figures --quick    # coarse grid, few points (CI, ~30 s)
 
 Our reading of the figures (docs/model.md §11 lists the findings they carry):
@@ -105,19 +105,23 @@ def main(argv: list[str] | None = None) -> int:
           flush=True)
 
     duration = 0.2 if args.quick else 2.0
-    for tag, mu, load in (("stable", 0.05, 2500.0), ("unstable", 0.3, 7000.0)):
+    # The paper's pair is stable at 2.5 kN, μ_c = 0.05 and unstable at 7 kN, μ_c = 0.3; with the
+    # bonded-layer bush (the default) our 7 kN point stays stable (λ_max = −16.8 1/s at 0.3,
+    # docs/validation.md §10), so the unstable case is taken at 8 kN, where ours is unstable.
+    for tag, mu, load in (("stable", 0.05, 2500.0), ("unstable", 0.3, 8000.0)):
         folder = out / f"fig08_response_{tag}"
         folder.mkdir(exist_ok=True)
         pr = point_response(load, 400.0, bearing, mu, duration=duration)
         response_to_csv(pr, folder / "response.csv")
         png = plot_response(pr, folder / "response.png")
         r = pr.response
+        as_labelled = (r.lambda_max > 0) == (tag == "unstable")
         summary["figures"][f"fig08_response_{tag}"] = {
-            "png": [str(png)], "load": load, "mu": mu, "lambda_max": r.lambda_max,
+            "png": [str(png)], "load": load, "mu": mu, "lambda_max": r.lambda_max, "as_labelled": as_labelled,
             "rms_velocity": np.sqrt(np.mean(r.velocity**2, axis=0)).tolist(), "q_rms": pr.excitation.rms,
         }
-        print(f"fig08_response_{tag}: W = {load:g} N, mu_c = {mu}, lambda_max = {r.lambda_max:.3g} 1/s",
-              flush=True)
+        print(f"fig08_response_{tag}: W = {load:g} N, mu_c = {mu}, lambda_max = {r.lambda_max:.3g} 1/s"
+              + ("" if as_labelled else f"  WARNING: not {tag} on this bearing"), flush=True)
     summary["seconds"] = time.perf_counter() - t_start
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     print(f"done in {summary['seconds']:.0f} s -> {out / 'summary.json'}")

@@ -29,6 +29,9 @@ def test_paper_figures_quick(tmp_path: Path) -> None:
         for png in fig["png"]:
             assert Path(png).stat().st_size > 1000
     assert all(fig.get("failed", 0) == 0 for fig in summary["figures"].values())
+    # the Fig. 8 pair is stable and unstable as labelled (its λ_max from the model, not the label)
+    assert summary["figures"]["fig08_response_stable"]["as_labelled"]
+    assert summary["figures"]["fig08_response_unstable"]["as_labelled"]
 
 
 def test_shaftline_cosim_osp_and_ssp_agree(bearing_fmu, tmp_path: Path) -> None:
@@ -42,7 +45,7 @@ def test_shaftline_cosim_osp_and_ssp_agree(bearing_fmu, tmp_path: Path) -> None:
     assert ssp is not None  # the start-up crosses the critical speed within 6 s
     # where the library puts the critical speed at the load of the crossing (independent path:
     # the steady solver, not the FMU's table); the start-up passes it late by the ramp's lag and
-    # the coarse test table (measured: 98 r/min against ~81 r/min with the passive bush row)
+    # the coarse test table (measured: 94 r/min against ~81 r/min with the passive bush row)
     from solver.sweep import SpeedScanTask, scan_speed
     from wlbfmu.config import load_config
 

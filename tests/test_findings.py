@@ -53,7 +53,7 @@ def _bushes(ifm_reason: str | None = None) -> list:
 
 
 @pytest.mark.parametrize("deformation", _bushes(
-    "measured with the bonded-layer bush: λ_max = −61.9, −69.8, −35.3, −15.2, −2.7 1/s for "
+    "measured with the bonded-layer bush: λ_max = −63.0, −70.8, −37.2, −16.8, −4.2 1/s for "
     "μ_c = 0 … 0.4: it rises with μ_c from 0.1 on but stays stable (the local bush: unstable "
     "by 0.4), and at μ_c = 0 another mode is the least stable one, damped a little by a small "
     "friction (as on the coarse grid of tests/test_sweep.py)"))
@@ -76,13 +76,13 @@ _FLAT_AT_6KN = ("at 6000 N, 400 r/min with the bonded-layer bush λ_max is anoth
 def test_larger_roughness_raises_risk(load, rpm, deformation, request):
     if deformation == "ifm" and load == 6000.0:
         request.applymarker(pytest.mark.xfail(strict=True, reason=_FLAT_AT_6KN + (
-            "−72.1, −73.3, −40.8 1/s at σ = 0.8, 1.0, 1.2 µm (the local bush rises throughout)")))
+            "−72.1, −73.3, −41.3 1/s at σ = 0.8, 1.0, 1.2 µm (the local bush rises throughout)")))
     lam = _lams("surface.roughness", (0.8e-6, 1.0e-6, 1.2e-6), load, rpm, deformation=deformation)
     assert np.all(np.diff(lam) > 0)
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "measured (bonded-layer bush): λ_max falls with C (6000 N, 400 r/min: −35.1, −73.3, −73.3 "
+    "measured (bonded-layer bush): λ_max falls with C (6000 N, 400 r/min: −36.9, −73.3, −73.3 "
     "1/s at C = 0.08, 0.10, 0.12 mm; the last two another mode's). A larger clearance here lowers "
     "the contact fraction (0.039 → 0.030): the film carries the load at a larger h_min/σ, and k_c "
     "falls faster than the film damping; the paper's trend needs its k_c, ~10× ours at Table 3 "
@@ -100,7 +100,7 @@ def test_wider_grooves_raise_risk(load, rpm, deformation, request):
     angle, so narrower steps are resolved as well: tests/test_mesh.py)."""
     if deformation == "ifm" and load == 6000.0:
         request.applymarker(pytest.mark.xfail(strict=True, reason=_FLAT_AT_6KN + (
-            "−72.6, −73.3, +30.7 1/s at θ_gro = 6, 10.5, 15° (the local bush rises throughout)")))
+            "−72.6, −73.3, +31.0 1/s at θ_gro = 6, 10.5, 15° (the local bush rises throughout)")))
     lam = _lams("grooves.width_deg", (6.0, 10.5, 15.0), load, rpm, deformation=deformation)
     assert np.all(np.diff(lam) > 0)
 
@@ -110,7 +110,7 @@ LOADS = (500.0, 1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0, 7000.0, 8000.0)
 
 @pytest.mark.xfail(strict=True, reason=(
     "measured at 100 r/min with the passive bush row (the default) and the bonded-layer bush: "
-    "λ_max = −36.3, −10.5, −4.2, −4.2, −3.6, −2.8, −0.3, +1.6, +2.8 1/s for 500…8000 N: weakly "
+    "λ_max = −36.3, −10.5, −4.2, −4.2, −3.6, −2.8, −0.4, +1.9, +2.7 1/s for 500…8000 N: weakly "
     "unstable from 7 kN upwards, not only in an intermediate range; the film damping does not "
     "close the zone at high load. With Eq. 31's row it is −0.4, +133, +2464 1/s at 6, 7, 8 kN: "
     "our k_c (5.9e9 N/m at 8 kN) exceeds k_s (5.18e9 N/m), and k_s − k_c cosφ < 0 makes the bush "
