@@ -2,7 +2,7 @@
 
 Run from anywhere (the package installed)::
 
-    python examples/paper_figures.py --out figures            # full resolution (about 3 min, 2 cores)
+    python examples/paper_figures.py --out figures            # full resolution (2-3 min, 2 cores)
     python examples/paper_figures.py --out figures --quick    # coarse grid, few points (CI, ~30 s)
 
 Our reading of the figures (docs/model.md §11 lists the findings they carry):
