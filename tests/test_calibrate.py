@@ -298,3 +298,13 @@ def test_problem_rejects_a_bad_override_before_solving() -> None:
     spec = read_targets(PAPER)
     with pytest.raises(InputError, match=r"geometry\.clearance"):
         Problem(spec.targets[:1], parse_free(["bush.hardness"]), overrides=("geometry.clearance=-1",))
+
+
+def test_an_undetermined_key_does_not_break_the_report() -> None:
+    """The paper fit (four keys, the targets fixing only β·D) gave a log-space 1-σ of thousands:
+    e^σ overflowed, and the report was a traceback after the whole fit."""
+    from wlbfmu.calibrate_report import _factor
+
+    assert _factor(math.log(1.5)) == " (×/÷ 1.5)"
+    assert "undetermined" in _factor(5000.0)
+    assert _factor(math.nan) == ""

@@ -27,6 +27,20 @@ def _shown(t: Target, o: TargetOutcome) -> Any:
     return bool(o.model <= 0.0) if t.is_stable else _num(o.model)
 
 
+#: Largest log-space 1-σ whose factor e^σ is shown as a number (e^709 is near the float maximum).
+_MAX_LOG_SIGMA = 700.0
+
+
+def _factor(sigma_log: float) -> str:
+    """" (×/÷ e^σ)" of a key fitted in log space ("" where there is none): a key the targets do
+    not determine has a σ of thousands, whose e^σ overflowed (the report was a traceback)."""
+    if not math.isfinite(sigma_log):
+        return ""
+    if sigma_log > _MAX_LOG_SIGMA:
+        return f" (×/÷ > e^{_MAX_LOG_SIGMA:g}: undetermined)"
+    return f" (×/÷ {math.exp(sigma_log):.3g})"
+
+
 def _quantity_unit(quantity: str) -> str:
     """The unit of a target's quantity (``k[0][1]`` is k's; ``stable`` a verdict: "-")."""
     from .point import POINT_UNITS
@@ -173,8 +187,7 @@ def write_report(result: CalibrationResult, path: str | Path, title: str = "Cali
     for f in result.free:
         unit = key_unit(f.key)
         sig = result.sigma[f.key]
-        extra = f" (×/÷ {math.exp(result.sigma_log[f.key]):.3g})" if f.key in result.sigma_log and \
-            math.isfinite(result.sigma_log[f.key]) else ""
+        extra = _factor(result.sigma_log.get(f.key, math.nan))
         lines.append(f"| `{f.key}` [{unit}] | {result.start[f.key]:.4g} | {result.fitted[f.key]:.4g} | "
                      f"{_fmt(sig, '.3g')}{extra} | {_fmt(f.lo)} – {_fmt(f.hi)} | "
                      f"{('at the ' + result.at_bound[f.key] + ' bound') if result.at_bound[f.key] else ''} |")
