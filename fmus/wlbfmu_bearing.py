@@ -226,9 +226,18 @@ class WlbfmuBearing(Fmi2Slave):
         self._dirty = False
         problem = self._check()
         if not problem:
-            self._update_outputs(0.0)
+            self._update_outputs(self._q_start())
         else:
             self._not_computed(problem)
+
+    def _q_start(self) -> float:
+        """q at the start time [m]: the first step is driven from it, so the outputs before it
+        show it (they read q = 0 and a = 0, where q(0) of the default record is 7.5e-9 m)."""
+        scale = self.excitation_scale if self.excitation_on else 0.0
+        if not scale:
+            return 0.0
+        self._runtime.excitation_for(self.seed, self.excitation_period)
+        return self._runtime.q_at(self._time or 0.0, scale)
 
     def do_step(self, current_time, step_size):
         if self._mode != "step":

@@ -36,7 +36,7 @@ from . import _response_jit as rj
 from .constants import FRICTION_RANGE
 from .errors import InputError, check_finite
 from .params import BUSH_COUPLINGS, Dynamics
-from .stability import contact_forcing
+from .stability import contact_forcing, eigenvalues
 
 DEFAULT_COUPLING = Dynamics.bush_coupling  # the class default: "passive"
 
@@ -371,7 +371,7 @@ def simulate(M, C, K, force, q, q_rate: float, dt: float = 1e-6, method: str = "
     steps = round(r) if abs(r - round(r)) <= STEP_COUNT_RTOL * max(r, 1.0) else math.floor(r)
     if not 1 <= steps <= MAX_STEPS:
         raise InputError("dt", dt, f"a step giving 1 to {MAX_STEPS:.0e} steps over {T:g} s "
-                         f"(≥ {T / MAX_STEPS:.2g} s)")
+                         f"({T / MAX_STEPS:.2g} s to {T:g} s)")
     if not isinstance(every, numbers.Integral) or isinstance(every, bool) or not 1 <= every <= steps:
         raise InputError("every", every, f"an integer in [1, {steps}]")
     every = int(every)
@@ -381,7 +381,10 @@ def simulate(M, C, K, force, q, q_rate: float, dt: float = 1e-6, method: str = "
 
     t_steps = np.arange(steps + 1) * h
     u = np.interp(t_steps, np.arange(qs.size) / rate, qs)
-    eig = np.linalg.eigvals(A)
+    # The modes' own eigenvalues: a free coordinate's double zero exactly (the bearing at rest),
+    # where the dense eigenvalues of A read +1e-15 1/s and the verdict "UNSTABLE" against
+    # `point`'s stable λ_max = 0.
+    eig = eigenvalues(M, C, K)
     lam = float(eig.real.max())
 
     notes = []

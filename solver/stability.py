@@ -17,8 +17,8 @@ from .errors import InputError, check_finite
 from .params import Dynamics
 from .results import PointResult
 
-__all__ = ["LundThreshold", "Modes", "contact_block", "contact_forcing", "lund_threshold", "modes",
-           "point_modes", "system_matrices"]
+__all__ = ["LundThreshold", "Modes", "contact_block", "contact_forcing", "eigenvalues", "lund_threshold",
+           "modes", "point_modes", "system_matrices"]
 
 
 def contact_forcing(coupling: str, c: float, s: float, mu: float) -> np.ndarray:
@@ -136,7 +136,7 @@ class Modes:
 FREE_RTOL = 64.0 * np.finfo(float).eps
 
 
-def _eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+def eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     """τ of M Ẍ + C Ẋ + K X = 0, a free coordinate's double zero taken out exactly.
 
     A coordinate j on which no force depends (column j of K and C zero to rounding, and of M
@@ -177,7 +177,7 @@ def modes(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> Modes:
     """Eigenvalues of M Ẍ + C Ẋ + K X = 0 by a dense solver (numpy.linalg.eigvals).
 
     A free coordinate (no force depends on it: the bearing at rest, along the bore) gives an
-    exact double zero instead of the dense solver's ±√(rounding) (:func:`_eigenvalues`).
+    exact double zero instead of the dense solver's ±√(rounding) (:func:`eigenvalues`).
 
     Parameters
     ----------
@@ -194,7 +194,7 @@ def modes(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> Modes:
         raise InputError("M/C/K", (M.shape, C.shape, K.shape), "three square matrices of one size")
     if not (np.isfinite(M).all() and np.isfinite(C).all() and np.isfinite(K).all()):
         raise InputError("M/C/K", "non-finite entries", "finite matrices")
-    tau = _eigenvalues(M, C, K)
+    tau = eigenvalues(M, C, K)
     # Deterministic order: the eigen-solver returns conjugate pairs in either order.
     order = np.lexsort((-tau.imag, -tau.real))
     tau = tau[order]

@@ -277,7 +277,7 @@ def test_simulate_writes_histories(tmp_path: Path, capsys: pytest.CaptureFixture
 
 def test_simulate_bad_time_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["simulate", "--time", "-1", "--out", str(tmp_path), *COARSE]) == EXIT_INPUT
-    assert "duration" in capsys.readouterr().err
+    assert "--time" in capsys.readouterr().err  # the option, not the library's "duration"
 
 
 def test_demo_quick_writes_the_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -103,9 +103,24 @@ def test_simulate_that_overflows_still_prints_strict_json(tmp_path: Path, capsys
     RMS, and ``--json`` refused to print inf."""
     assert main(["simulate", *COARSE, "--load", "8000", "--speed", "400", "--mu", "2", "--time", "40",
                  "--dt", "1e-4", "--rate", "100", "--out", str(tmp_path), "--json"]) == EXIT_CONVERGENCE
-    d = json.loads(capsys.readouterr().out)
+    cap = capsys.readouterr()
+    d = json.loads(cap.out)
     assert not d["success"]
     assert all(math.isfinite(v) for v in d["rms_velocity"] + d["rms_acceleration"])
+    # exit 3 with its line on stderr, as every failed run has (it had none)
+    _one_line_error(cap.err, "did not complete")
+
+
+@pytest.mark.parametrize(("extra", "named"), [
+    (["--rate", "1", "--time", "0.5"], "--rate"),  # was "every = 1000000", after the point solve
+    (["--dt", "1e-2", "--time", "0.005"], "--dt"),  # its bound pointed the wrong way
+    (["--time", "0"], "--time"),  # was "excitation.duration"
+    (["--mu", "3"], "--mu"),
+])
+def test_simulate_errors_name_its_options(extra: list[str], named: str, tmp_path: Path, capsys) -> None:
+    assert main(["simulate", *COARSE, "--load", "1000", "--speed", "50", *extra, "--out", str(tmp_path)]) \
+        == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, named)
 
 
 def test_simulate_longer_than_memory_is_an_input_error(tmp_path: Path, capsys) -> None:
@@ -132,6 +147,16 @@ def test_bearing_at_rest_is_not_unstable_by_rounding(mu: str, capsys) -> None:
     """At n = 0 nothing resists the journal along the bore; the dense solver's ±6.4e-5 1/s
     (μ_c = 0.2) and +1.7e-16 1/s (μ_c = 0) read as UNSTABLE."""
     assert main(["point", *COARSE, "--speed", "0", "--mu", mu, "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["lambda_max"] == 0.0
+    assert d["stable"]
+
+
+def test_simulate_at_rest_agrees_with_point(tmp_path: Path, capsys) -> None:
+    """``simulate`` took λ_max from the dense eigenvalues of its state matrix: +1.1e-15 1/s and
+    "UNSTABLE" at W = 1000 N, n = 0, where ``point`` says 0, stable."""
+    assert main(["simulate", *COARSE, "--load", "1000", "--speed", "0", "--time", "0.01",
+                 "--out", str(tmp_path), "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["lambda_max"] == 0.0
     assert d["stable"]
@@ -320,3 +345,62 @@ def test_points_outside_the_model_are_flagged_in_maps_and_sweeps(tmp_path: Path,
     d = json.loads(capsys.readouterr().out)
     assert all(notes for notes in d["curves"][0]["notes"])
     assert "hardness" in (tmp_path / "sweep" / "speed_sweep.csv").read_text()
+
+
+@pytest.mark.parametrize(("extra", "named"), [
+    (["--name", "None"], "--name"),  # a keyword: pythonfmu's class None(...) failed after the table
+    (["--name", "9Lives"], "--name"),
+    (["--loads", "1000:1000.0000000000001:3"], "--loads"),  # nodes that coincide after rounding
+    (["--speeds", "50:50.00000000000001:3"], "--speeds"),
+    (["--set", "dynamics.bush_mass=1e-10"], "dynamics.bush_mass"),  # below the FMU's m_b range
+])
+def test_build_refuses_before_the_table(extra: list[str], named: str, tmp_path: Path, capsys,
+                                        monkeypatch) -> None:
+    """Each was found after the table was solved (or not at all: an FMU whose every step was
+    refused)."""
+    import wlbfmu.fmu.table
+
+    def no_table(*args, **kwargs):
+        raise AssertionError("the table was solved before the refusal")
+
+    monkeypatch.setattr(wlbfmu.fmu.table, "run_lines", no_table)
+    args = ["build", *COARSE, "--loads", "1000:2000:2", "--speeds", "50:500:2", "--out", str(tmp_path),
+            *extra]
+    assert main(args) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, named)
+    assert not list(tmp_path.glob("*.fmu"))
+
+
+def test_build_refuses_a_folder_in_the_fmus_place(tmp_path: Path, capsys) -> None:
+    """A folder named X.fmu: the error named the temporary file and left the FMU under it."""
+    (tmp_path / "X.fmu").mkdir()
+    assert main(["build", *COARSE, "--loads", "1000:2000:2", "--speeds", "50:500:2", "--name", "X",
+                 "--out", str(tmp_path)]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, "X.fmu")
+    assert not list(tmp_path.glob(".*partial*"))
+
+
+def test_eig_takes_a_files_mu_of_zero(tmp_path: Path, capsys) -> None:
+    """``float(d.get("mu") or friction)`` took the configuration's 0.2 for a file's 0: eig on
+    ``point --mu 0 --json``'s own output said UNSTABLE where point said stable."""
+    assert main(["point", *COARSE, "--load", "1000", "--speed", "50", "--mu", "0", "--json"]) == 0
+    path = tmp_path / "point.json"
+    path.write_text(capsys.readouterr().out)
+    d = json.loads(path.read_text())
+    assert main(["eig", "--coeffs", str(path), "--json"]) == 0
+    e = json.loads(capsys.readouterr().out)
+    assert e["mu"] == 0.0
+    assert e["lambda_max"] == pytest.approx(d["lambda_max"], rel=1e-9)  # the same K, C, M
+
+
+@pytest.mark.parametrize(("edit", "named"), [
+    ({"mu": "0.5"}, "mu"), ({"mu": [0.3]}, "mu"), ({"k": [["3.8e8", "4.1e7"], ["-6.4e6", "4.7e6"]]}, "k"),
+])
+def test_eig_coefficients_of_the_wrong_type(edit: dict, named: str, tmp_path: Path, capsys) -> None:
+    """A string mu was a traceback; strings in k passed as their numbers."""
+    coeffs = {"k": [[3.8e8, 4.1e7], [-6.4e6, 4.7e6]], "b": [[1e6, 1e4], [1e4, 1e5]], "k_c": 1e8,
+              "attitude_deg": 3.0, **edit}
+    path = tmp_path / "c.json"
+    path.write_text(json.dumps(coeffs))
+    assert main(["eig", "--coeffs", str(path)]) == EXIT_INPUT
+    _one_line_error(capsys.readouterr().err, f"c.json: {named}")

@@ -343,3 +343,15 @@ def test_extreme_parameters_give_no_numpy_warnings(slave):
             if _step(slave, t, h):
                 t += h
     assert not [w for w in caught if issubclass(w.category, RuntimeWarning)]
+
+
+def test_outputs_after_initialisation_show_q_at_the_start(slave):
+    """The first step is driven from q(t0); the outputs before it read q = 0 and a = 0. The
+    reference is the record itself (seed 0, 2 s, the defaults) built by the run time's own class."""
+    from wlbfmu.fmu.numerics import Excitation
+
+    slave.start()
+    q0 = Excitation(seed=0, duration=2.0).q[0]
+    assert q0 != 0.0  # the premise
+    assert slave.get("q") == pytest.approx(q0, rel=1e-12)
+    assert slave.get("a_xi") != 0.0  # the excitation's force at rest: acc_q · q0

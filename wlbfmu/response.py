@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from solver.constants import FRICTION_RANGE, RAD_S_PER_RPM
-from solver.errors import check_finite
+from solver.errors import InputError, check_finite
 from solver.params import Bearing
 
 if TYPE_CHECKING:
@@ -73,6 +73,14 @@ def point_response(load_N: float, speed_rpm: float, bearing: Bearing | None = No
     mu_c = bearing.dynamics.friction if mu is None else check_finite("mu", mu, *FRICTION_RANGE)
     check_finite("output_rate", output_rate, 0.0, 1e9, lo_open=True, unit="Hz")
     dt = check_finite("dt", dt, 0.0, 1e-2, lo_open=True, unit="s")
+    # Checked against each other before the point solve, in these names (the march checked them
+    # after it, as "every" and "excitation.duration", with a bound pointing the wrong way).
+    duration = check_finite("duration", duration, 0.0, 1e6, lo_open=True, unit="s")  # as ExcitationSpec
+    if dt > duration:
+        raise InputError("dt", dt, f"a step no longer than the duration, {duration:g} s")
+    if output_rate * duration < 1.0:
+        raise InputError("output_rate", output_rate, f"a rate ≥ 1/duration = {1.0 / duration:g} Hz (a "
+                         "sample after t = 0)")
     point = operating_point(load_N, speed_rpm, bearing)
     exc = asperity_excitation(ExcitationSpec(duration=duration, seed=seed))
     c = point.coefficients

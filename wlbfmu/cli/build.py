@@ -8,7 +8,7 @@ from typing import Any
 
 from solver.constants import RAD_S_PER_RPM
 
-from ._common import bearing_from, executor_options, output_folder, print_json, progress_bar
+from ._common import as_options, bearing_from, executor_options, output_folder, print_json, progress_bar
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -49,13 +49,22 @@ def _triple(text: str, name: str) -> tuple[float, float, int]:
 def run(args: argparse.Namespace) -> int:
     """Build the table and the FMU."""
     from wlbfmu.config import config_to_dict
-    from wlbfmu.fmu.builder import build_fmu
+    from wlbfmu.errors import InputError
+    from wlbfmu.fmu.builder import build_fmu, check_destination, check_name
     from wlbfmu.fmu.table import build_table, table_nodes
     from wlbfmu.sweep import executor
 
-    loads, speeds = table_nodes(_triple(args.loads, "--loads"), _triple(args.speeds, "--speeds"))
+    try:
+        loads, speeds = table_nodes(_triple(args.loads, "--loads"), _triple(args.speeds, "--speeds"))
+    except InputError as exc:  # the library names loads.N, speeds.start ...: the options here
+        raise as_options(exc, {f"{axis}{part}": f"--{axis}" for axis in ("loads", "speeds")
+                               for part in ("", ".start", ".stop", ".N")}) from None
     bearing = bearing_from(args)
-    output_folder(args.out)
+    try:  # before the table: a name or a destination refused after it lost the solve
+        check_name(args.name)
+        check_destination(output_folder(args.out), args.name)
+    except InputError as exc:
+        raise as_options(exc, {"name": "--name", "out": "--out"}) from None
     t0 = time.perf_counter()
     with executor(args.workers, args.scheduler) as pool:
         table = build_table(bearing, loads, speeds, pool, progress_bar("table"), config_to_dict(bearing))

@@ -45,9 +45,10 @@ def _matrix(d: dict[str, Any], key: str, source: str):
         raise InputError(f"{source}: {key}", None, f"a 2x2 matrix under key {key!r}")
     expected = f"a 2x2 matrix of numbers of magnitude ≤ {MATRIX_BOUND:g}"
     rows = d[key]
-    # JSON true/false would pass as 1.0/0.0 through NumPy's conversion.
+    # JSON true/false would pass as 1.0/0.0 through NumPy's conversion, and strings ("3.8e8") as
+    # their numbers: the file holds numbers, as `point --json` writes them.
     if not (isinstance(rows, list) and all(isinstance(r, list) for r in rows)) or any(
-            isinstance(x, bool) for r in rows for x in r):
+            isinstance(x, bool) or not isinstance(x, int | float) for r in rows for x in r):
         raise InputError(f"{source}: {key}", rows, expected)
     try:
         m = np.array(rows, dtype=float)
@@ -85,6 +86,7 @@ def read_coefficients(path: str) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     """Compute and print the modes."""
+    from solver.constants import FRICTION_RANGE
     from solver.errors import check_finite
     from solver.stability import modes, system_matrices
     from wlbfmu.point import modes_to_dict
@@ -92,12 +94,20 @@ def run(args: argparse.Namespace) -> int:
     bearing = bearing_from(args)
     d = read_coefficients(args.coeffs)
     k, b = _matrix(d, "k", args.coeffs), _matrix(d, "b", args.coeffs)
-    kc = _number(d, "k_c", args.coeffs, None)
+    kc = check_finite(f"{args.coeffs}: k_c", _number(d, "k_c", args.coeffs, None), 0.0, MATRIX_BOUND,
+                      unit="N/m")
     phi_deg = _number(d, "attitude_deg", args.coeffs, args.phi_deg)
     # Checked in the unit it was given in (the solver's check names radians).
     check_finite(f"{args.coeffs}: attitude_deg" if args.phi_deg is None else "--phi-deg", phi_deg,
                  -180.0, 180.0, unit="deg")
-    mu = args.mu if args.mu is not None else float(d.get("mu") or bearing.dynamics.friction)
+    # The file's mu when it has one, 0 included (`0.0 or ...` took the configuration's 0.2, and
+    # the verdict of a point solved at μ_c = 0 came out the other way).
+    if args.mu is not None:
+        mu = check_finite("--mu", args.mu, *FRICTION_RANGE)
+    elif d.get("mu") is not None:
+        mu = check_finite(f"{args.coeffs}: mu", _number(d, "mu", args.coeffs, None), *FRICTION_RANGE)
+    else:
+        mu = bearing.dynamics.friction
     m = modes(*system_matrices(k, b, kc, math.radians(phi_deg), bearing.dynamics, mu))
     out = {"attitude_deg": phi_deg, "k_c": kc, "bush_coupling": bearing.dynamics.bush_coupling,
            **modes_to_dict(m, mu),

@@ -7,7 +7,7 @@ from typing import Any
 
 from solver.constants import DEFAULT_LOAD_N, DEFAULT_SPEED_RPM
 
-from ._common import bearing_from, fmt, output_folder, print_json
+from ._common import as_options, bearing_from, fmt, output_folder, print_json
 
 
 def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -37,12 +37,16 @@ def add_parser(sub: Any, parents: list[argparse.ArgumentParser]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Simulate and write the histories."""
 
+    from wlbfmu.errors import InputError
     from wlbfmu.response import plot_response, point_response, response_to_csv
 
     bearing = bearing_from(args)
     out = output_folder(args.out)
-    pr = point_response(args.load, args.speed, bearing, args.mu, duration=args.time, dt=args.dt,
-                        method=args.method, seed=args.seed, output_rate=args.rate)
+    try:
+        pr = point_response(args.load, args.speed, bearing, args.mu, duration=args.time, dt=args.dt,
+                            method=args.method, seed=args.seed, output_rate=args.rate)
+    except InputError as exc:  # the library's names, in this command's options
+        raise as_options(exc, _FLAGS) from None
     csv_path = response_to_csv(pr, out / "response.csv")
     png = plot_response(pr, out / "response.png")
     r = pr.response
@@ -69,7 +73,19 @@ def run(args: argparse.Namespace) -> int:
             print(f"  integrator: {r.message}")
         print(f"  wrote {csv_path}")
         print(f"  wrote {png}")
-    return 0 if r.success else 3
+    if not r.success:
+        from . import EXIT_CONVERGENCE, _fail
+
+        # The files and the summary are written (the run up to where it stopped); the status
+        # needs its line on stderr, as every failed run has.
+        return _fail(f"the response did not complete: {r.message}", EXIT_CONVERGENCE)
+    return 0
+
+
+#: Library parameter names -> the options that set them (library errors name the parameter).
+_FLAGS = {"load": "--load", "speed": "--speed", "mu": "--mu", "dt": "--dt", "duration": "--time",
+          "excitation.duration": "--time", "output_rate": "--rate", "excitation.seed": "--seed",
+          "method": "--method", "every": "--rate"}
 
 
 def _rms(x) -> list[float]:

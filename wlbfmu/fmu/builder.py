@@ -11,6 +11,7 @@ and writes ``<model>_OspModelDescription.xml`` beside the FMU.
 
 from __future__ import annotations
 
+import keyword
 import math
 import re
 import shutil
@@ -122,7 +123,39 @@ def slave_template() -> str:
 
 
 def _module_name(model: str) -> str:
-    return "wlbfmu_" + re.sub(r"(?<!^)(?=[A-Z])", "_", model).lower().removeprefix("wlbfmu_")
+    """The slave's module for model name ``model``, unique to it.
+
+    Snake case of a name without underscores is one-to-one, and the ``_fmu`` ending keeps the
+    modules of one FMU (``<module>``, ``<module>_impl``, ``<module>_runtime`` ...) apart from
+    those of every other name and of the default's (``wlbfmu_bearing``...). It was
+    ``wlbfmu_<snake>`` with the ``wlbfmu_`` prefix dropped: ``Bearing`` was the default FMU's own
+    module, ``Foo`` and ``WlbfmuFoo`` shared one, and the second FMU of such a pair failed to load.
+    """
+    if model == DEFAULT_NAME:
+        return TEMPLATE_MODULE
+    return "wlbfmu_" + re.sub(r"(?<!^)(?=[A-Z])", "_", model).lower() + "_fmu"
+
+
+def check_name(name: str) -> str:
+    """``name`` if it can name an FMU (model identifier, file and class name), else InputError.
+
+    Called before any work: the table is solved first, and a name refused after it lost it.
+    """
+    if not isinstance(name, str) or not _NAME.match(name) or keyword.iskeyword(name):
+        raise InputError("name", name, "a model name: a capital letter, then letters or digits (≤ 63), "
+                         "not a Python keyword (None, True, False)")
+    return name
+
+
+def check_destination(out: str | Path, name: str) -> Path:
+    """The FMU's path in ``out``, or InputError when something that is not a file is in its way
+    (a folder named ``<NAME>.fmu``: found only after the table and the pack, it left the FMU
+    under its temporary name)."""
+    fmu = Path(out) / f"{name}.fmu"
+    if fmu.exists() and not fmu.is_file():
+        raise InputError("out", str(fmu), f"a folder where {name}.fmu can be written (a folder of that "
+                         "name is in the way)")
+    return fmu
 
 
 def build_fmu(table: OperatingTable, out: str | Path = "fmus/build", name: str = DEFAULT_NAME) -> BuildResult:
@@ -138,11 +171,11 @@ def build_fmu(table: OperatingTable, out: str | Path = "fmus/build", name: str =
         Model name (= modelIdentifier and FMU file name): a letter then letters and digits. The
         slave module is named after it, so FMUs of different names load side by side.
     """
-    if not _NAME.match(name):
-        raise InputError("name", name, "a model name: a capital letter, then letters or digits (≤ 63)")
+    check_name(name)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    module = TEMPLATE_MODULE if name == DEFAULT_NAME else _module_name(name)
+    check_destination(out, name)
+    module = _module_name(name)
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="wlbfmu_build_") as tmp:
         stage = Path(tmp)

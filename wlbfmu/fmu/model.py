@@ -66,7 +66,7 @@ def eigen(M, C, K):
     """(eigenvalues sorted by −Re then −Im, λ_max [1/s], frequency of the least-stable mode [Hz]).
 
     M is diagonal. A free coordinate (its K and C columns zero to rounding: the bearing at rest,
-    along the bore) gives an exact double zero, as in ``solver.stability._eigenvalues``.
+    along the bore) gives an exact double zero, as in ``solver.stability.eigenvalues``.
     """
     n = M.shape[0]
     free = [j for j in range(n)

@@ -402,6 +402,10 @@ class BearingRuntime:
         G9[6:, -1] += op.acc_q  # + acc_q q with q = u_m
         return out @ P, G9, {}
 
+    def q_at(self, t: float, q_scale: float) -> float:
+        """q(t) of the current record times ``q_scale`` [m] (0 without a record)."""
+        return self._q_now(t, q_scale)
+
     def _q_now(self, t: float, q_scale: float) -> float:
         if self.excitation is None or q_scale == 0.0:
             return 0.0

@@ -63,6 +63,10 @@ class OperatingTable:
 MAX_TABLE_NODES = 10**6
 
 
+#: Smallest spacing of neighbouring table nodes, relative to their value.
+NODE_SPACING = 1e-6
+
+
 def table_nodes(load_range: tuple[float, float, int], speed_range_rpm: tuple[float, float, int]
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Load nodes (evenly spaced) [N] and speed nodes (log-spaced) [rad/s]."""
@@ -78,7 +82,47 @@ def table_nodes(load_range: tuple[float, float, int], speed_range_rpm: tuple[flo
     if n * ns > MAX_TABLE_NODES:  # 16 × 1e9 speeds took 15.7 GB before the first solve
         raise InputError("table nodes", n * ns, f"at most {MAX_TABLE_NODES:.0e} (loads.N × speeds.N; "
                          "each is a point solve, ~0.2 s)")
-    return np.linspace(lo, hi, int(n)), np.geomspace(slo, shi, int(ns)) * RPM
+    loads, speeds = np.linspace(lo, hi, int(n)), np.geomspace(slo, shi, int(ns))
+    for name, nodes, unit in (("loads", loads, "N"), ("speeds", speeds, "r/min")):
+        # Nodes that coincide after rounding (1000:1000.0000000000001:3) built an FMU whose
+        # every step there was refused: PCHIP divides by the spacing.
+        if np.any(np.diff(nodes) <= NODE_SPACING * np.abs(nodes[1:])):
+            raise InputError(name, [float(x) for x in nodes[:4]], f"nodes at least {NODE_SPACING:g} of "
+                             f"their value apart [{unit}] (widen START:STOP or lower N)")
+    return loads, speeds * RPM
+
+
+#: The FMU parameters that start at the build configuration's values, and the keys they come from.
+_START_KEYS = {
+    "mu_c": ("dynamics.friction", "friction"),
+    "m_j": ("dynamics.journal_mass", "journal_mass"),
+    "m_b": ("dynamics.bush_mass", "bush_mass"),
+    "k_s": ("dynamics.support_stiffness", "support_stiffness"),
+    "delta": ("dynamics.damping_ratio", "damping_ratio"),
+}
+
+
+def fmu_starts(bearing: Bearing) -> dict[str, float]:
+    """The start values of the FMU's dynamics parameters (``interface.DYNAMICS``) for ``bearing``.
+
+    Raises
+    ------
+    InputError
+        A value outside the FMU's declared range, naming the configuration key: the build wrote
+        ``start="1e-10" min="1e-09"`` for ``dynamics.bush_mass = 1e-10``, and every step of the
+        FMU was refused.
+    """
+    from .interface import by_name
+
+    variables = by_name()
+    out = {}
+    for name, (key, field) in _START_KEYS.items():
+        value = float(getattr(bearing.dynamics, field))
+        v = variables[name]
+        if not v.low <= value <= v.high:
+            raise InputError(key, value, f"a value inside the FMU's range of {name}, [{v.low:g}, {v.high:g}]")
+        out[name] = value
+    return out
 
 
 def _entry(matrix: str, i: int, j: int):
@@ -120,6 +164,7 @@ def build_table(bearing: Bearing, loads: Sequence[float], speeds: Sequence[float
     TableError
         Some nodes did not converge (all of them are listed); a table with holes is not built.
     """
+    fmu_starts(bearing)  # before the solve: a start outside the FMU's range would be refused there
     loads = np.asarray(loads, float)
     speeds = np.asarray(speeds, float)
     lines = [Line(tuple(Case(bearing, float(w), float(s)) for w in loads), (), j)
@@ -145,9 +190,7 @@ def build_table(bearing: Bearing, loads: Sequence[float], speeds: Sequence[float
         "units": {"loads": "N", "speeds": "rad/s", "eccentricity": "-", "attitude": "rad", "h_min": "m",
                   "contact_load": "N", "contact_fraction": "-", "k_c": "N/m", "k": "N/m", "b": "N*s/m",
                   "viscous_friction": "N"},
-        "dynamics": {"mu_c": d.friction, "m_j": d.journal_mass, "m_b": d.bush_mass,
-                     "k_s": d.support_stiffness, "delta": d.damping_ratio,
-                     "bush_coupling": d.bush_coupling},
+        "dynamics": {**fmu_starts(bearing), "bush_coupling": d.bush_coupling},
         "geometry": {"radius": g.radius, "clearance": g.clearance, "length": g.length},
         "regime": {"hydrodynamic": bearing.regime.hydrodynamic, "boundary": bearing.regime.boundary},
         "config": config or {},
