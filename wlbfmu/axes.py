@@ -8,7 +8,6 @@ any configuration key of :func:`wlbfmu.config.config_keys` in that key's unit
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,7 +17,7 @@ from solver.errors import InputError, check_finite
 
 from .config import key_unit
 
-__all__ = ["MAX_MAP_POINTS", "OPERATING_UNITS", "Axis", "parse_axis", "parse_values"]
+__all__ = ["MAX_MAP_POINTS", "OPERATING_UNITS", "Axis", "check_operating", "parse_axis", "parse_values"]
 
 #: Most points of one map (each a point solve of ~0.2 s: 1e6 are about two days on one core).
 #: A larger request is a typo, and its arrays alone ran out of memory with a traceback.
@@ -30,6 +29,14 @@ OPERATING_UNITS = {"load": "N", "speed": "r/min", "mu": "-"}
 #: Their ranges (lowest, highest, lowest excluded), those of a point solve in these units; a
 #: configuration key's range is checked by :func:`wlbfmu.config.load_config`.
 _RANGES = {"load": (*LOAD_RANGE_N, True), "speed": (*SPEED_RANGE_RPM, False), "mu": (*FRICTION_RANGE, False)}
+
+
+def check_operating(key: str, value) -> float:
+    """``value`` of the operating key ``key`` (``load`` [N], ``speed`` [r/min], ``mu``) as a
+    float, checked in that unit against the point solve's range (InputError naming ``key``)."""
+    lo, hi, lo_open = _RANGES[key]
+    unit = OPERATING_UNITS[key]
+    return check_finite(key, value, lo, hi, lo_open=lo_open, unit="" if unit == "-" else unit)
 
 
 def _canonical(key: str) -> str:
@@ -68,10 +75,9 @@ class Axis:
             raise InputError(self.key, self.values, "at least one value")
         # Each value as a float, checked in this axis' unit before any solve: a map solved its
         # other points first and then lost them all to one speed beyond the range, named in rad/s.
-        lo, hi, lo_open = _RANGES.get(self.key, (-math.inf, math.inf, False))
-        unit = OPERATING_UNITS.get(self.key, "")
-        object.__setattr__(self, "values", tuple(check_finite(self.key, v, lo, hi, lo_open=lo_open, unit=unit)
-                                                 for v in values))
+        operating = self.key in _RANGES
+        object.__setattr__(self, "values", tuple(
+            check_operating(self.key, v) if operating else check_finite(self.key, v) for v in values))
 
     @property
     def unit(self) -> str:

@@ -22,16 +22,13 @@ import numpy as np
 from solver.constants import (
     DEFAULT_LOAD_N,
     DEFAULT_SPEED_RPM,
-    FRICTION_RANGE,
-    LOAD_RANGE_N,
     RAD_S_PER_RPM,
-    SPEED_RANGE_RPM,
 )
-from solver.errors import InputError, check_finite
+from solver.errors import InputError
 from solver.params import Bearing
 from solver.sweep import Case, Line, run_lines
 
-from .axes import MAX_MAP_POINTS, OPERATING_UNITS, Axis
+from .axes import MAX_MAP_POINTS, OPERATING_UNITS, Axis, check_operating
 from .config import load_config
 
 __all__ = ["MapSpec", "StabilityMap", "map_to_csv", "plot_map", "run_map"]
@@ -74,11 +71,9 @@ class MapSpec:
         object.__setattr__(self, "overrides", tuple(overrides))
         # in the units given here (the solve checks rad/s); kept as the floats checked (a load
         # given as "2500" reached the plot's number formats as a string)
-        load = check_finite("load", self.load, *LOAD_RANGE_N, lo_open=True, unit="N")
-        object.__setattr__(self, "load", load)
-        object.__setattr__(self, "speed", check_finite("speed", self.speed, *SPEED_RANGE_RPM, unit="r/min"))
-        if self.mu is not None:
-            object.__setattr__(self, "mu", check_finite("mu", self.mu, *FRICTION_RANGE))
+        for key in ("load", "speed", "mu"):
+            if key != "mu" or self.mu is not None:  # mu None: the configuration's friction.mu
+                object.__setattr__(self, key, check_operating(key, getattr(self, key)))
         if not all(isinstance(a, Axis) for a in self.axes):
             raise InputError("axes", [type(a).__name__ for a in self.axes],
                              "Axis objects (wlbfmu.parse_axis('load:500:8000:16'))")
