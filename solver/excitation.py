@@ -27,10 +27,13 @@ import numpy as np
 
 from .errors import InputError, check_finite
 
-__all__ = ["Excitation", "ExcitationSpec", "asperity_excitation", "band_variance", "fra_psd"]
+__all__ = ["MAX_DURATION_S", "Excitation", "ExcitationSpec", "asperity_excitation", "band_variance",
+           "fra_psd"]
 
 #: Largest record accepted (samples): 2**27 float64 samples are 1 GiB, well beyond a 2 s run.
 MAX_SAMPLES = 2**27
+#: Longest record [s] (the check of a duration before its samples are counted).
+MAX_DURATION_S = 1e6
 
 
 @dataclass(frozen=True)
@@ -66,7 +69,8 @@ class ExcitationSpec:
                      lo_open=True, unit="m²·Hz")
         check_finite("excitation.cutoff", self.cutoff, 0.0, 1e9, lo_open=True, unit="Hz")
         rate = check_finite("excitation.rate", self.rate, 0.0, 1e9, lo_open=True, unit="Hz")
-        duration = check_finite("excitation.duration", self.duration, 0.0, 1e6, lo_open=True, unit="s")
+        duration = check_finite("excitation.duration", self.duration, 0.0, MAX_DURATION_S, lo_open=True,
+                                unit="s")
         n = rate * duration
         if abs(n - round(n)) > 1e-9 * max(n, 1.0) or not 4 <= round(n) <= MAX_SAMPLES:
             raise InputError("excitation.rate·duration", n,

@@ -64,7 +64,7 @@ def point_response(load_N: float, speed_rpm: float, bearing: Bearing | None = No
     output_rate : float
         Rate of the stored samples [Hz] (decimation of the 1/dt steps).
     """
-    from solver.excitation import ExcitationSpec, asperity_excitation
+    from solver.excitation import MAX_DURATION_S, ExcitationSpec, asperity_excitation
     from solver.response import forcing_direction, simulate
     from solver.stability import system_matrices
     from wlbfmu.point import operating_point
@@ -75,7 +75,7 @@ def point_response(load_N: float, speed_rpm: float, bearing: Bearing | None = No
     dt = check_finite("dt", dt, 0.0, 1e-2, lo_open=True, unit="s")
     # Checked against each other before the point solve, in these names (the march checked them
     # after it, as "every" and "excitation.duration", with a bound pointing the wrong way).
-    duration = check_finite("duration", duration, 0.0, 1e6, lo_open=True, unit="s")  # as ExcitationSpec
+    duration = check_finite("duration", duration, 0.0, MAX_DURATION_S, lo_open=True, unit="s")
     if dt > duration:
         raise InputError("dt", dt, f"a step no longer than the duration, {duration:g} s")
     if output_rate * duration < 1.0:

@@ -326,7 +326,7 @@ class BearingRuntime:
             saturated).
         """
         if t + H == t:  # the step does not move time
-            return self._q_now(t, q_scale), self.peak(bound)
+            return self.q_at(t, q_scale), self.peak(bound)
         lam = self._op.lambda_max
         chunks = max(1, math.ceil(min(lam * H / CHUNK_GROWTH, 1e15))) if lam > 0.0 else 1
         if chunks == 1 and H <= SEGMENT_MAX:  # the usual step (no overflow possible: not warned about)
@@ -404,9 +404,6 @@ class BearingRuntime:
 
     def q_at(self, t: float, q_scale: float) -> float:
         """q(t) of the current record times ``q_scale`` [m] (0 without a record)."""
-        return self._q_now(t, q_scale)
-
-    def _q_now(self, t: float, q_scale: float) -> float:
         if self.excitation is None or q_scale == 0.0:
             return 0.0
         return float(q_scale * self.excitation.at(np.array([t]))[0])

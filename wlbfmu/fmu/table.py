@@ -92,14 +92,10 @@ def table_nodes(load_range: tuple[float, float, int], speed_range_rpm: tuple[flo
     return loads, speeds * RPM
 
 
-#: The FMU parameters that start at the build configuration's values, and the keys they come from.
-_START_KEYS = {
-    "mu_c": ("dynamics.friction", "friction"),
-    "m_j": ("dynamics.journal_mass", "journal_mass"),
-    "m_b": ("dynamics.bush_mass", "bush_mass"),
-    "k_s": ("dynamics.support_stiffness", "support_stiffness"),
-    "delta": ("dynamics.damping_ratio", "damping_ratio"),
-}
+#: The FMU parameters that start at the build configuration's values, and the ``dynamics``
+#: fields (configuration keys ``dynamics.<field>``) they come from.
+_START_FIELDS = {"mu_c": "friction", "m_j": "journal_mass", "m_b": "bush_mass", "k_s": "support_stiffness",
+                 "delta": "damping_ratio"}
 
 
 def fmu_starts(bearing: Bearing) -> dict[str, float]:
@@ -116,11 +112,12 @@ def fmu_starts(bearing: Bearing) -> dict[str, float]:
 
     variables = by_name()
     out = {}
-    for name, (key, field) in _START_KEYS.items():
+    for name, field in _START_FIELDS.items():
         value = float(getattr(bearing.dynamics, field))
         v = variables[name]
         if not v.low <= value <= v.high:
-            raise InputError(key, value, f"a value inside the FMU's range of {name}, [{v.low:g}, {v.high:g}]")
+            raise InputError(f"dynamics.{field}", value,
+                             f"a value inside the FMU's range of {name}, [{v.low:g}, {v.high:g}]")
         out[name] = value
     return out
 
