@@ -55,19 +55,19 @@ def _candump(frames_on) -> str:
                    for m, k in frames_on)
 
 
-def _replay(path, *extra) -> tuple[int, dict]:
+@pytest.fixture
+def replay(bearing_fmu):
+    """``replay(path, *extra)``: (exit status, the ``--json`` summary) of ``wlbfmu replay``."""
     import contextlib
     import io
 
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        code = main(cli_args(path, _replay.fmu, "--json", *extra))
-    return code, (json.loads(out.getvalue()) if out.getvalue() else {})
+    def run(path, *extra) -> tuple[int, dict]:
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            code = main(cli_args(path, bearing_fmu, "--json", *extra))
+        return code, (json.loads(out.getvalue()) if out.getvalue() else {})
 
-
-@pytest.fixture(autouse=True)
-def _fmu(bearing_fmu):
-    _replay.fmu = bearing_fmu
+    return run
 
 
 # --- two buses in one log --------------------------------------------------------------------------
@@ -81,7 +81,8 @@ def _two_buses(frames):
 
 
 @pytest.mark.parametrize("fmt", [".asc", ".log"])
-def test_a_log_of_two_buses_is_refused_unless_one_is_chosen(frames, tmp_path, capsys, fmt):
+def test_a_log_of_two_buses_is_refused_unless_one_is_chosen(replay, bearing_fmu, frames, tmp_path, capsys,
+                                                           fmt):
     """Both buses' values were mixed into one input, and a verdict was given on the mixture."""
     both = _two_buses(frames)
     path = tmp_path / f"two{fmt}"
@@ -92,11 +93,11 @@ def test_a_log_of_two_buses_is_refused_unless_one_is_chosen(frames, tmp_path, ca
     else:
         path.write_text(_candump((m, ch - 1) for m, ch in both))
         first = "can0"
-    assert main(cli_args(path, _replay.fmu)) == 2
+    assert main(cli_args(path, bearing_fmu)) == 2
     err = capsys.readouterr().err
     assert "--source-channel" in err
     assert "channels" in err
-    code, d = _replay(path, "--source-channel", first)
+    code, d = replay(path, "--source-channel", first)
     assert code == 0
     assert d["frames"]["decoded"] == len(frames)
     assert d["frames"]["other_channel"] == len(frames)
@@ -105,41 +106,41 @@ def test_a_log_of_two_buses_is_refused_unless_one_is_chosen(frames, tmp_path, ca
         only.write_bytes(_asc(frames))
     else:
         only.write_text(_candump((m, 0) for m in frames))
-    assert _replay(only)[1]["lambda_max_range"] == d["lambda_max_range"]
+    assert replay(only)[1]["lambda_max_range"] == d["lambda_max_range"]
 
 
 # --- Vector .asc -------------------------------------------------------------------------------------
 
 
-def test_asc_with_relative_timestamps_is_refused(frames, tmp_path):
+def test_asc_with_relative_timestamps_is_refused(bearing_fmu, frames, tmp_path):
     """python-can reads 'timestamps relative' as absolute: 2/3 of the frames were skipped as
     going back in time, and a finer --step gave "stable, the whole log was watched"."""
     path = tmp_path / "relative.asc"
     path.write_bytes(_asc(frames, header="base hex  timestamps relative"))
     with pytest.raises(InputError, match="timestamps relative"):
-        replay_log(path, DBC, _replay.fmu, MAPS)
+        replay_log(path, DBC, bearing_fmu, MAPS)
 
 
-def test_asc_transmit_requests_are_not_frames(frames, tmp_path):
+def test_asc_transmit_requests_are_not_frames(replay, frames, tmp_path):
     """A ``TxRq`` line precedes each frame the logging node sends; only the ``Tx`` is on the bus."""
     def txrq(i, m):
         return [f"{m.timestamp - EPOCH - 1e-4:11.6f} 1  {m.arbitration_id:X}             TxRq d 8 {_hex(m)}"]
 
     path = tmp_path / "txrq.asc"
     path.write_bytes(_asc(frames, extra=txrq))
-    code, d = _replay(path)
+    code, d = replay(path)
     assert code == 0
     assert d["frames"]["read"] == len(frames)
 
 
-def test_asc_with_cp1252_comment_keeps_every_frame(frames, tmp_path):
+def test_asc_with_cp1252_comment_keeps_every_frame(replay, frames, tmp_path):
     """A ``°C`` written in cp1252 (German Windows) stopped python-can's reading there."""
     def comment(i, m):
         return ["// Prüfstand: Wassertemperatur 21 °C"] if i == len(frames) // 2 else []
 
     path = tmp_path / "cp1252.asc"
     path.write_bytes(_asc(frames, extra=comment, encoding="cp1252"))
-    code, d = _replay(path)
+    code, d = replay(path)
     assert code == 0
     assert d["frames"]["read"] == len(frames)
     assert d["read_error"] is None
@@ -157,26 +158,26 @@ def _trc(frames, version: str, connection: str = "pcan_usb") -> str:
     return "\r\n".join(head + body) + "\r\n"
 
 
-def test_trc_with_cp1252_header_is_read(frames, tmp_path):
+def test_trc_with_cp1252_header_is_read(replay, frames, tmp_path):
     """PCAN-View writes the connection's own name into the header: it was a UnicodeDecodeError."""
     path = tmp_path / "cp1252.trc"
     path.write_bytes(_trc(frames, "1.1", connection="Prüfstand_Kanal1@pcan_usb").encode("cp1252"))
-    code, d = _replay(path)
+    code, d = replay(path)
     assert code == 0
     assert d["frames"]["read"] == len(frames)
 
 
-def test_trc_of_a_version_python_can_does_not_read_is_named(frames, tmp_path, capsys):
+def test_trc_of_a_version_python_can_does_not_read_is_named(bearing_fmu, frames, tmp_path, capsys):
     """TRC 1.2: it was "ValueError: invalid literal for int() with base 10: 'Rx'"."""
     path = tmp_path / "v12.trc"
     path.write_text(_trc(frames, "1.2"))
-    assert main(cli_args(path, _replay.fmu)) == 2
+    assert main(cli_args(path, bearing_fmu)) == 2
     err = capsys.readouterr().err
     assert "1.2" in err
     assert "2.1" in err  # the versions it does read
 
 
-def test_candump_error_frames_of_every_class_are_error_frames(frames, tmp_path):
+def test_candump_error_frames_of_every_class_are_error_frames(replay, frames, tmp_path):
     """linux/can/error.h: the ID's CAN_ERR_FLAG marks an error frame, its low bits the class.
     python-can took every class but the bus error (0x80) for a 29-bit data frame."""
     # controller, protocol, no ACK, bus-off, bus error, restarted
@@ -185,7 +186,7 @@ def test_candump_error_frames_of_every_class_are_error_frames(frames, tmp_path):
               for k, c in enumerate(classes)]
     path = tmp_path / "errors.log"
     path.write_text(_candump((m, 0) for m in frames) + "".join(errors))
-    code, d = _replay(path)
+    code, d = replay(path)
     assert code == 0
     assert d["frames"]["error_frame"] == len(classes)
     assert d["frames"]["unknown_id"] == 0
@@ -197,24 +198,24 @@ def _python_can_csv(frames, data=lambda m: __import__("base64").b64encode(bytes(
     return "\n".join(rows) + "\n"
 
 
-def test_csv_with_a_blank_last_line_is_read_to_its_end(frames, tmp_path):
+def test_csv_with_a_blank_last_line_is_read_to_its_end(replay, frames, tmp_path):
     path = tmp_path / "blank.csv"
     path.write_text(_python_can_csv(frames) + "\n")
-    code, d = _replay(path)
+    code, d = replay(path)
     assert code == 0
     assert d["read_error"] is None
 
 
-def test_csv_with_hex_data_is_not_decoded_as_base64(frames, tmp_path, capsys):
+def test_csv_with_hex_data_is_not_decoded_as_base64(bearing_fmu, frames, tmp_path, capsys):
     """python-can's CSV holds base64; a tool's hex bytes under the same header decode to 12 bytes
     for DLC 8, which gave a verdict on garbage values. Classic CAN carries min(DLC, 8) bytes."""
     path = tmp_path / "hex.csv"
     path.write_text(_python_can_csv(frames, data=lambda m: m.data.hex().upper()))
-    assert main(cli_args(path, _replay.fmu)) == 2
+    assert main(cli_args(path, bearing_fmu)) == 2
     assert "malformed" in capsys.readouterr().err
 
 
-def test_an_intact_gzipped_blf_is_not_truncated(frames, tmp_path):
+def test_an_intact_gzipped_blf_is_not_truncated(replay, frames, tmp_path):
     """The BLF header's size is of the uncompressed file; it was compared with the .gz's."""
     plain = tmp_path / "log.blf"
     with can.BLFWriter(str(plain)) as w:
@@ -222,7 +223,7 @@ def test_an_intact_gzipped_blf_is_not_truncated(frames, tmp_path):
             w.on_message_received(m)
     packed = tmp_path / "log.blf.gz"
     packed.write_bytes(gzip.compress(plain.read_bytes()))
-    code, d = _replay(packed)
+    code, d = replay(packed)
     assert code == 0
     assert d["truncated"] is None
     assert d["frames"]["read"] == len(frames)
