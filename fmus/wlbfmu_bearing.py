@@ -142,10 +142,11 @@ class WlbfmuBearing(Fmi2Slave):
             v = getattr(self, name)
             if not (isinstance(v, _NUMBER) and math.isfinite(v) and lo <= v <= hi):
                 return f"{name} = {v!r} is invalid: expected a finite number in [{lo:g}, {hi:g}]"
-        for name, lo, hi in CHECKED_INTEGERS:  # setInteger takes any 32-bit value
+        for name, _, _ in CHECKED_INTEGERS:  # setInteger takes any 32-bit value
+            valid, expected = states.STATE_KEYS[name]  # the test a restored state's value passes
             v = getattr(self, name)
-            if not (isinstance(v, int) and lo <= v <= hi):
-                return f"{name} = {v!r} is invalid: expected an integer in [{lo}, {hi}]"
+            if not valid(v):
+                return f"{name} = {v!r} is invalid: expected {expected}"
         problem = numerics.record_problem(self.excitation_period)  # in range, yet between two samples
         if problem:
             return problem
